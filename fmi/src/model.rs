@@ -1,0 +1,369 @@
+//! The safe side of the FMI layer: what a model implements and how it declares its variables.
+//!
+//! A model is a plain Rust struct. It declares each variable exactly once, as a [`Var`] in
+//! [`Model::variables`]: name, type, causality, variability, unit, range, description and the
+//! accessor pair that reads and writes the struct field. Value references (the position in that
+//! list), get/set, start values (read from `Model::default()`) and the `modelDescription.xml` are
+//! all derived from that one list. Nothing here knows about C.
+
+use model_description as md;
+use serde::{de::DeserializeOwned, Serialize};
+
+pub use md::{Causality, Initial, Variability};
+
+/// Static facts about a model that end up in the model description.
+#[derive(Debug, Clone, Copy)]
+pub struct ModelInfo {
+    /// `modelName`.
+    pub model_name: &'static str,
+    /// `modelIdentifier`: a C identifier, the stem of `binaries/linux64/<id>.so`.
+    pub model_identifier: &'static str,
+    /// One-sentence description.
+    pub description: &'static str,
+    pub author: &'static str,
+    pub version: &'static str,
+    /// DefaultExperiment: start, stop, tolerance, step size.
+    pub default_experiment: (f64, f64, f64, f64),
+    /// Largest communication step the model accepts (larger steps answer fmi2Discard).
+    pub max_communication_step: f64,
+}
+
+/// The unit system of one model: every unit that a variable names must be declared here.
+pub type Units = Vec<md::Unit>;
+
+/// Error returned by a model hook. `Discard` is only meaningful from `do_step`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ModelError {
+    /// The step could not be completed; the state is unchanged and the master may retry smaller.
+    Discard(String),
+    /// The instance is unusable (the layer moves to the Error state).
+    Error(String),
+}
+
+impl ModelError {
+    pub fn message(&self) -> &str {
+        match self {
+            ModelError::Discard(m) | ModelError::Error(m) => m,
+        }
+    }
+}
+
+/// Log category of a message a model emits during a hook.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LogLevel {
+    /// `logEvents`: informational.
+    Info,
+    /// `logStatusWarning`.
+    Warning,
+}
+
+/// Sink for log messages from model hooks. The FMI layer passes its logger; tests can pass
+/// [`NoLog`] or a `Vec<String>`.
+pub trait Log {
+    fn log(&mut self, level: LogLevel, message: &str);
+}
+
+/// A logger that drops everything.
+pub struct NoLog;
+impl Log for NoLog {
+    fn log(&mut self, _level: LogLevel, _message: &str) {}
+}
+impl Log for Vec<String> {
+    fn log(&mut self, _level: LogLevel, message: &str) {
+        self.push(message.to_string());
+    }
+}
+
+/// What a model implements. All hooks are safe Rust.
+///
+/// Semantics (co-simulation):
+/// * `Default::default()` is the instance right after `fmi2Instantiate` (and after `fmi2Reset`);
+///   the start values in the XML are read from it.
+/// * `calculate` recomputes calculated parameters (and any value derived from parameters only);
+///   the layer calls it whenever a Get follows a Set before initialization is complete.
+/// * `initialize(t0)` runs in `fmi2ExitInitializationMode`: validate parameters (an `Err` names
+///   the parameter), set the internal state, and make every output valid at `t0`.
+/// * `do_step(t, h)` advances from `t` to `t + h` with the inputs held constant; afterwards every
+///   output is the value at `t + h`. On `Err(Discard)` the model must leave its state unchanged.
+/// * The whole struct is the FMU state: `Clone` gives fmi2GetFMUstate, serde gives
+///   fmi2SerializeFMUstate. Keep every piece of state in the struct.
+pub trait Model: Default + Clone + Serialize + DeserializeOwned + Send + 'static {
+    /// Static facts for the model description.
+    fn info() -> ModelInfo;
+    /// The unit definitions used by the variables.
+    fn units() -> Units;
+    /// The variable declarations, in value-reference order.
+    fn variables() -> Vec<Var<Self>>;
+    /// Recompute calculated parameters from the parameters.
+    fn calculate(&mut self) {}
+    /// Validate, set up the state at `t0` and make the outputs valid.
+    fn initialize(&mut self, t0: f64, log: &mut dyn Log) -> Result<(), ModelError>;
+    /// Advance from `t` to `t + h`.
+    fn do_step(&mut self, t: f64, h: f64, log: &mut dyn Log) -> Result<(), ModelError>;
+}
+
+/// An enumeration type: its XML name and its items `(name, description)`; item k has value k+1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnumType {
+    pub name: &'static str,
+    pub description: &'static str,
+    pub items: &'static [(&'static str, &'static str)],
+}
+
+/// A setter: either plain (always accepts) or checked (may refuse with a reason; the layer adds
+/// the variable name and answers fmi2Error). NaN/Inf for Real is refused by the layer already.
+pub enum Setter<M, T> {
+    Plain(fn(&mut M, T)),
+    Checked(fn(&mut M, T) -> Result<(), String>),
+}
+
+impl<M, T> Clone for Setter<M, T> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<M, T> Copy for Setter<M, T> {}
+
+impl<M, T> Setter<M, T> {
+    pub fn apply(&self, model: &mut M, value: T) -> Result<(), String> {
+        match self {
+            Setter::Plain(f) => {
+                f(model, value);
+                Ok(())
+            }
+            Setter::Checked(f) => f(model, value),
+        }
+    }
+}
+
+/// Accessor pair of one variable.
+pub enum Access<M> {
+    Real(fn(&M) -> f64, Setter<M, f64>),
+    Integer(fn(&M) -> i32, Setter<M, i32>),
+    Boolean(fn(&M) -> bool, Setter<M, bool>),
+    /// Enumeration values are 1-based item indices.
+    Enumeration(&'static EnumType, fn(&M) -> i32, Setter<M, i32>),
+    String(fn(&M) -> String, Setter<M, String>),
+}
+
+impl<M> Clone for Access<M> {
+    fn clone(&self) -> Self {
+        match self {
+            Access::Real(g, s) => Access::Real(*g, *s),
+            Access::Integer(g, s) => Access::Integer(*g, *s),
+            Access::Boolean(g, s) => Access::Boolean(*g, *s),
+            Access::Enumeration(t, g, s) => Access::Enumeration(t, *g, *s),
+            Access::String(g, s) => Access::String(*g, *s),
+        }
+    }
+}
+
+/// One variable declaration. Build it with [`Var::real`] & co. and the chained setters.
+pub struct Var<M> {
+    pub name: &'static str,
+    pub description: &'static str,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub initial: Option<Initial>,
+    pub unit: Option<&'static str>,
+    pub display_unit: Option<&'static str>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    /// Names of the inputs an output depends on (empty: none).
+    pub depends_on: &'static [&'static str],
+    pub access: Access<M>,
+}
+
+impl<M> Clone for Var<M> {
+    fn clone(&self) -> Self {
+        Var {
+            access: self.access.clone(),
+            ..*self
+        }
+    }
+}
+
+impl<M> Var<M> {
+    fn new(name: &'static str, description: &'static str, access: Access<M>) -> Self {
+        Var {
+            name,
+            description,
+            causality: Causality::Local,
+            variability: Variability::Continuous,
+            initial: None,
+            unit: None,
+            display_unit: None,
+            min: None,
+            max: None,
+            depends_on: &[],
+            access,
+        }
+    }
+
+    /// A Real variable with a plain accessor pair: `Var::real("x", "...", |m| m.x, |m, v| m.x = v)`.
+    pub fn real(
+        name: &'static str,
+        description: &'static str,
+        get: fn(&M) -> f64,
+        set: fn(&mut M, f64),
+    ) -> Self {
+        Self::new(name, description, Access::Real(get, Setter::Plain(set)))
+    }
+
+    /// A Real variable whose setter may refuse a value.
+    pub fn real_checked(
+        name: &'static str,
+        description: &'static str,
+        get: fn(&M) -> f64,
+        set: fn(&mut M, f64) -> Result<(), String>,
+    ) -> Self {
+        Self::new(name, description, Access::Real(get, Setter::Checked(set)))
+    }
+
+    pub fn integer(
+        name: &'static str,
+        description: &'static str,
+        get: fn(&M) -> i32,
+        set: fn(&mut M, i32),
+    ) -> Self {
+        let mut v = Self::new(name, description, Access::Integer(get, Setter::Plain(set)));
+        v.variability = Variability::Discrete;
+        v
+    }
+
+    pub fn boolean(
+        name: &'static str,
+        description: &'static str,
+        get: fn(&M) -> bool,
+        set: fn(&mut M, bool),
+    ) -> Self {
+        let mut v = Self::new(name, description, Access::Boolean(get, Setter::Plain(set)));
+        v.variability = Variability::Discrete;
+        v
+    }
+
+    /// An Enumeration variable; the setter receives a value already checked to be in
+    /// `1..=items.len()`.
+    pub fn enumeration(
+        name: &'static str,
+        description: &'static str,
+        ty: &'static EnumType,
+        get: fn(&M) -> i32,
+        set: fn(&mut M, i32),
+    ) -> Self {
+        let mut v = Self::new(
+            name,
+            description,
+            Access::Enumeration(ty, get, Setter::Plain(set)),
+        );
+        v.variability = Variability::Discrete;
+        v
+    }
+
+    pub fn string(
+        name: &'static str,
+        description: &'static str,
+        get: fn(&M) -> String,
+        set: fn(&mut M, String),
+    ) -> Self {
+        let mut v = Self::new(name, description, Access::String(get, Setter::Plain(set)));
+        v.variability = Variability::Discrete;
+        v
+    }
+
+    /// Fixed parameter (settable before initialization only), initial = exact.
+    pub fn parameter(mut self) -> Self {
+        self.causality = Causality::Parameter;
+        self.variability = Variability::Fixed;
+        self.initial = Some(Initial::Exact);
+        self
+    }
+    /// Tunable parameter (settable also in step mode).
+    pub fn tunable(mut self) -> Self {
+        self.variability = Variability::Tunable;
+        self
+    }
+    /// Calculated parameter: computed by `Model::calculate` from the parameters.
+    pub fn calculated_parameter(mut self) -> Self {
+        self.causality = Causality::CalculatedParameter;
+        self.variability = Variability::Fixed;
+        self.initial = Some(Initial::Calculated);
+        self
+    }
+    /// Input (start value from `Default`). Real inputs are continuous, others discrete.
+    pub fn input(mut self) -> Self {
+        self.causality = Causality::Input;
+        self.initial = None;
+        self
+    }
+    /// Output computed by the model (initial = calculated).
+    pub fn output(mut self) -> Self {
+        self.causality = Causality::Output;
+        self.initial = Some(Initial::Calculated);
+        self
+    }
+    /// Make a Real variable discrete (changes only at communication points).
+    pub fn discrete(mut self) -> Self {
+        self.variability = Variability::Discrete;
+        self
+    }
+    pub fn unit(mut self, unit: &'static str) -> Self {
+        self.unit = Some(unit);
+        self
+    }
+    pub fn display_unit(mut self, unit: &'static str) -> Self {
+        self.display_unit = Some(unit);
+        self
+    }
+    pub fn min(mut self, min: f64) -> Self {
+        self.min = Some(min);
+        self
+    }
+    pub fn max(mut self, max: f64) -> Self {
+        self.max = Some(max);
+        self
+    }
+    /// The inputs (by name) this output depends on directly.
+    pub fn depends_on(mut self, inputs: &'static [&'static str]) -> Self {
+        self.depends_on = inputs;
+        self
+    }
+
+    /// May this variable be set in the given phase? (FMI 2.0 §2.2.7 and §4.2.4.)
+    pub fn settable_in(&self, phase: Phase) -> bool {
+        let has_start = matches!(self.initial, Some(Initial::Exact) | Some(Initial::Approx))
+            || self.causality == Causality::Input;
+        match phase {
+            Phase::Instantiated => self.variability != Variability::Constant && has_start,
+            Phase::Initialization => {
+                self.causality == Causality::Input
+                    || (self.initial == Some(Initial::Exact)
+                        && self.causality != Causality::Output)
+            }
+            Phase::Step => {
+                self.causality == Causality::Input
+                    || (self.causality == Causality::Parameter
+                        && self.variability == Variability::Tunable)
+            }
+        }
+    }
+
+    /// The type name used in messages.
+    pub fn type_name(&self) -> &'static str {
+        match self.access {
+            Access::Real(..) => "Real",
+            Access::Integer(..) => "Integer",
+            Access::Boolean(..) => "Boolean",
+            Access::Enumeration(..) => "Enumeration",
+            Access::String(..) => "String",
+        }
+    }
+}
+
+/// The phases in which Set is allowed, for [`Var::settable_in`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    Instantiated,
+    Initialization,
+    Step,
+}

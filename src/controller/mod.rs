@@ -1,0 +1,1 @@
+//! Adaptive feedforward controller (paper Eqs. 7-12, 20-28) and reference generator.

@@ -1,0 +1,7 @@
+//! The models of the project, in plain safe Rust: the adaptive feedforward controller with its
+//! reference generator, and the knuckle-cylinder plant. They know nothing of C; the `fmi` crate
+//! turns them into FMUs.
+
+pub mod controller;
+pub mod plant;
+pub mod units;

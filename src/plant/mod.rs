@@ -1,0 +1,1 @@
+//! Knuckle-cylinder plant (shared/design/plant-model.md).
