@@ -1,6 +1,21 @@
 //! Generic FMI 2.0 co-simulation layer. A model implements [`Model`] in safe Rust; the
-//! `export_fmu!` macro turns it into the C ABI of an FMU. All `unsafe` of the project lives here.
+//! [`export_fmu!`] macro turns it into the C ABI of an FMU; [`describe`] derives its
+//! `modelDescription.xml` and GUID from the same declarations. All `unsafe` of the project lives
+//! in this crate (in `abi.rs`).
 
+pub mod abi;
+pub mod build;
+pub mod describe;
+pub mod instance;
+pub mod logging;
 pub mod model;
+pub mod snapshot;
+pub mod state;
 
-pub use model::{Access, EnumType, Log, LogLevel, Model, ModelError, ModelInfo, NoLog, Phase, Setter, Units, Var};
+pub use describe::{describe, guid, model_description, DeclarationError};
+pub use instance::{Instance, Status};
+pub use model::{
+    Access, Causality, EnumType, Initial, Log, LogLevel, Model, ModelError, ModelInfo, NoLog,
+    Phase, Setter, Units, Var, Variability,
+};
+pub use model_description as md;

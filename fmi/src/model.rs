@@ -337,8 +337,7 @@ impl<M> Var<M> {
             Phase::Instantiated => self.variability != Variability::Constant && has_start,
             Phase::Initialization => {
                 self.causality == Causality::Input
-                    || (self.initial == Some(Initial::Exact)
-                        && self.causality != Causality::Output)
+                    || (self.initial == Some(Initial::Exact) && self.causality != Causality::Output)
             }
             Phase::Step => {
                 self.causality == Causality::Input

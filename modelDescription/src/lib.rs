@@ -1,8 +1,18 @@
-//! Typed FMI 2.0 model description (co-simulation subset plus everything the schema orders
-//! around it), written and read with quick-xml's serde support.
+//! Typed FMI 2.0 model description for co-simulation FMUs, written and read with quick-xml's
+//! serde support.
+//!
+//! The structs mirror the FMI 2.0 schema (`fmiModelDescription.xsd`) in its element order:
+//! CoSimulation, UnitDefinitions, TypeDefinitions, LogCategories, DefaultExperiment,
+//! ModelVariables, ModelStructure. [`write`] gives deterministic bytes (no time stamp, shortest
+//! round-trip number formatting); [`read`] parses the same types back, so tests can round-trip.
 
+mod html;
 mod units;
+mod xml;
+
+pub use html::to_html;
 pub use units::{BaseUnit, DisplayUnit, Unit};
+pub use xml::{read, write, XmlError};
 
 use serde::{Deserialize, Serialize};
 
@@ -36,4 +46,367 @@ pub enum Initial {
     Exact,
     Approx,
     Calculated,
+}
+
+/// The root element `<fmiModelDescription>`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "fmiModelDescription")]
+pub struct ModelDescription {
+    #[serde(rename = "@fmiVersion")]
+    pub fmi_version: String,
+    #[serde(rename = "@modelName")]
+    pub model_name: String,
+    #[serde(rename = "@guid")]
+    pub guid: String,
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub description: Option<String>,
+    #[serde(rename = "@author", default, skip_serializing_if = "Option::is_none")]
+    pub author: Option<String>,
+    #[serde(rename = "@version", default, skip_serializing_if = "Option::is_none")]
+    pub version: Option<String>,
+    #[serde(rename = "@license", default, skip_serializing_if = "Option::is_none")]
+    pub license: Option<String>,
+    #[serde(
+        rename = "@generationTool",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub generation_tool: Option<String>,
+    #[serde(rename = "@variableNamingConvention", default = "flat")]
+    pub variable_naming_convention: String,
+    #[serde(rename = "@numberOfEventIndicators", default)]
+    pub number_of_event_indicators: u32,
+    #[serde(rename = "CoSimulation")]
+    pub co_simulation: CoSimulation,
+    #[serde(
+        rename = "UnitDefinitions",
+        default,
+        skip_serializing_if = "UnitDefinitions::is_empty"
+    )]
+    pub unit_definitions: UnitDefinitions,
+    #[serde(
+        rename = "TypeDefinitions",
+        default,
+        skip_serializing_if = "TypeDefinitions::is_empty"
+    )]
+    pub type_definitions: TypeDefinitions,
+    #[serde(
+        rename = "LogCategories",
+        default,
+        skip_serializing_if = "LogCategories::is_empty"
+    )]
+    pub log_categories: LogCategories,
+    #[serde(
+        rename = "DefaultExperiment",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub default_experiment: Option<DefaultExperiment>,
+    #[serde(rename = "ModelVariables")]
+    pub model_variables: ModelVariables,
+    #[serde(rename = "ModelStructure")]
+    pub model_structure: ModelStructure,
+}
+
+fn flat() -> String {
+    "flat".to_string()
+}
+
+/// `<CoSimulation>` with its capability flags (all written explicitly).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CoSimulation {
+    #[serde(rename = "@modelIdentifier")]
+    pub model_identifier: String,
+    #[serde(rename = "@needsExecutionTool", default)]
+    pub needs_execution_tool: bool,
+    #[serde(rename = "@canHandleVariableCommunicationStepSize", default)]
+    pub can_handle_variable_communication_step_size: bool,
+    #[serde(rename = "@canInterpolateInputs", default)]
+    pub can_interpolate_inputs: bool,
+    #[serde(rename = "@maxOutputDerivativeOrder", default)]
+    pub max_output_derivative_order: u32,
+    #[serde(rename = "@canRunAsynchronuously", default)]
+    pub can_run_asynchronuously: bool,
+    #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess", default)]
+    pub can_be_instantiated_only_once_per_process: bool,
+    #[serde(rename = "@canNotUseMemoryManagementFunctions", default)]
+    pub can_not_use_memory_management_functions: bool,
+    #[serde(rename = "@canGetAndSetFMUstate", default)]
+    pub can_get_and_set_fmu_state: bool,
+    #[serde(rename = "@canSerializeFMUstate", default)]
+    pub can_serialize_fmu_state: bool,
+    #[serde(rename = "@providesDirectionalDerivative", default)]
+    pub provides_directional_derivative: bool,
+}
+
+/// `<UnitDefinitions>`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct UnitDefinitions {
+    #[serde(rename = "Unit", default)]
+    pub units: Vec<Unit>,
+}
+
+impl UnitDefinitions {
+    fn is_empty(&self) -> bool {
+        self.units.is_empty()
+    }
+}
+
+/// `<TypeDefinitions>`: only enumeration types are used here.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct TypeDefinitions {
+    #[serde(rename = "SimpleType", default)]
+    pub simple_types: Vec<SimpleType>,
+}
+
+impl TypeDefinitions {
+    fn is_empty(&self) -> bool {
+        self.simple_types.is_empty()
+    }
+}
+
+/// `<SimpleType name=... description=...><Enumeration>...</Enumeration></SimpleType>`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimpleType {
+    #[serde(rename = "@name")]
+    pub name: String,
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub description: Option<String>,
+    #[serde(rename = "Enumeration")]
+    pub enumeration: EnumerationType,
+}
+
+/// `<Enumeration>` of a SimpleType.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EnumerationType {
+    #[serde(rename = "Item", default)]
+    pub items: Vec<EnumerationItem>,
+}
+
+/// `<Item name=... value=... description=.../>`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EnumerationItem {
+    #[serde(rename = "@name")]
+    pub name: String,
+    #[serde(rename = "@value")]
+    pub value: i32,
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub description: Option<String>,
+}
+
+/// `<LogCategories>`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct LogCategories {
+    #[serde(rename = "Category", default)]
+    pub categories: Vec<Category>,
+}
+
+impl LogCategories {
+    fn is_empty(&self) -> bool {
+        self.categories.is_empty()
+    }
+}
+
+/// `<Category name=... description=.../>`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Category {
+    #[serde(rename = "@name")]
+    pub name: String,
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub description: Option<String>,
+}
+
+/// `<DefaultExperiment>`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DefaultExperiment {
+    #[serde(
+        rename = "@startTime",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub start_time: Option<f64>,
+    #[serde(rename = "@stopTime", default, skip_serializing_if = "Option::is_none")]
+    pub stop_time: Option<f64>,
+    #[serde(
+        rename = "@tolerance",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub tolerance: Option<f64>,
+    #[serde(rename = "@stepSize", default, skip_serializing_if = "Option::is_none")]
+    pub step_size: Option<f64>,
+}
+
+/// `<ModelVariables>`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ModelVariables {
+    #[serde(rename = "ScalarVariable", default)]
+    pub variables: Vec<ScalarVariable>,
+}
+
+/// `<ScalarVariable>` with its type element.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ScalarVariable {
+    #[serde(rename = "@name")]
+    pub name: String,
+    #[serde(rename = "@valueReference")]
+    pub value_reference: u32,
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub description: Option<String>,
+    #[serde(rename = "@causality")]
+    pub causality: Causality,
+    #[serde(rename = "@variability")]
+    pub variability: Variability,
+    #[serde(rename = "@initial", default, skip_serializing_if = "Option::is_none")]
+    pub initial: Option<Initial>,
+    #[serde(rename = "$value")]
+    pub kind: VariableKind,
+}
+
+/// The type element of a ScalarVariable.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum VariableKind {
+    Real(RealAttributes),
+    Integer(IntegerAttributes),
+    Boolean(BooleanAttributes),
+    String(StringAttributes),
+    Enumeration(EnumerationAttributes),
+}
+
+impl VariableKind {
+    /// The element name: Real, Integer, Boolean, String or Enumeration.
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            VariableKind::Real(_) => "Real",
+            VariableKind::Integer(_) => "Integer",
+            VariableKind::Boolean(_) => "Boolean",
+            VariableKind::String(_) => "String",
+            VariableKind::Enumeration(_) => "Enumeration",
+        }
+    }
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct RealAttributes {
+    #[serde(rename = "@unit", default, skip_serializing_if = "Option::is_none")]
+    pub unit: Option<String>,
+    #[serde(
+        rename = "@displayUnit",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub display_unit: Option<String>,
+    #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<f64>,
+    #[serde(rename = "@max", default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<f64>,
+    #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<f64>,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct IntegerAttributes {
+    #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<i32>,
+    #[serde(rename = "@max", default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<i32>,
+    #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<i32>,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct BooleanAttributes {
+    #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<bool>,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct StringAttributes {
+    #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<String>,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct EnumerationAttributes {
+    #[serde(rename = "@declaredType")]
+    pub declared_type: String,
+    #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<i32>,
+    #[serde(rename = "@max", default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<i32>,
+    #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<i32>,
+}
+
+/// `<ModelStructure>`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ModelStructure {
+    #[serde(rename = "Outputs", default, skip_serializing_if = "Option::is_none")]
+    pub outputs: Option<Unknowns>,
+    #[serde(
+        rename = "InitialUnknowns",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub initial_unknowns: Option<Unknowns>,
+}
+
+/// A list of `<Unknown>` elements.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Unknowns {
+    #[serde(rename = "Unknown", default)]
+    pub unknowns: Vec<Unknown>,
+}
+
+/// `<Unknown index=... dependencies=... dependenciesKind=.../>`. `index` is the 1-based position
+/// in ModelVariables. `dependencies = None` means "depends on all knowns"; `Some(vec![])` means
+/// "depends on none".
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Unknown {
+    #[serde(rename = "@index")]
+    pub index: u32,
+    #[serde(
+        rename = "@dependencies",
+        default,
+        skip_serializing_if = "Option::is_none",
+        with = "xml::index_list"
+    )]
+    pub dependencies: Option<Vec<u32>>,
+    #[serde(
+        rename = "@dependenciesKind",
+        default,
+        skip_serializing_if = "Option::is_none",
+        with = "xml::word_list"
+    )]
+    pub dependencies_kind: Option<Vec<String>>,
+}
+
+impl ModelDescription {
+    /// The variable with the given name.
+    pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
+        self.model_variables
+            .variables
+            .iter()
+            .find(|v| v.name == name)
+    }
 }

@@ -1,0 +1,1076 @@
+//! The C side: FMI 2.0 types, argument checking and panic containment. [`export_fmu!`] expands to
+//! the `extern "C"` entry points, each a one-line call of the generic function of the same name
+//! here. Every pointer is checked; no panic unwinds into the importer.
+
+#![allow(
+    non_camel_case_types,
+    non_snake_case,
+    non_upper_case_globals,
+    clippy::missing_safety_doc
+)]
+
+use crate::instance::{Got, Instance, Kind, Sink, Status, Value};
+use crate::model::Model;
+use crate::snapshot::Snapshot;
+use crate::state::Func;
+use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+pub type fmi2Component = *mut c_void;
+pub type fmi2ComponentEnvironment = *mut c_void;
+pub type fmi2FMUstate = *mut c_void;
+pub type fmi2ValueReference = c_uint;
+pub type fmi2Real = f64;
+pub type fmi2Integer = c_int;
+pub type fmi2Boolean = c_int;
+pub type fmi2String = *const c_char;
+pub type fmi2Byte = c_char;
+pub type fmi2Status = c_int;
+pub type fmi2Type = c_int;
+pub type fmi2StatusKind = c_int;
+
+pub const fmi2True: fmi2Boolean = 1;
+pub const fmi2False: fmi2Boolean = 0;
+pub const fmi2ModelExchange: fmi2Type = 0;
+pub const fmi2CoSimulation: fmi2Type = 1;
+pub const fmi2DoStepStatus: fmi2StatusKind = 0;
+pub const fmi2PendingStatus: fmi2StatusKind = 1;
+pub const fmi2LastSuccessfulTime: fmi2StatusKind = 2;
+pub const fmi2Terminated: fmi2StatusKind = 3;
+
+const OK: fmi2Status = Status::Ok as fmi2Status;
+const DISCARD: fmi2Status = Status::Discard as fmi2Status;
+const ERROR: fmi2Status = Status::Error as fmi2Status;
+
+pub type fmi2CallbackLogger = unsafe extern "C" fn(
+    fmi2ComponentEnvironment,
+    fmi2String,
+    fmi2Status,
+    fmi2String,
+    fmi2String,
+    ...
+);
+pub type fmi2CallbackAllocateMemory = unsafe extern "C" fn(usize, usize) -> *mut c_void;
+pub type fmi2CallbackFreeMemory = unsafe extern "C" fn(*mut c_void);
+pub type fmi2StepFinished = unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2Status);
+
+/// `fmi2CallbackFunctions`.
+#[repr(C)]
+pub struct fmi2CallbackFunctions {
+    pub logger: Option<fmi2CallbackLogger>,
+    pub allocateMemory: Option<fmi2CallbackAllocateMemory>,
+    pub freeMemory: Option<fmi2CallbackFreeMemory>,
+    pub stepFinished: Option<fmi2StepFinished>,
+    pub componentEnvironment: fmi2ComponentEnvironment,
+}
+
+/// The importer's logger, copied out of its callback struct at instantiation.
+struct CLogger {
+    f: fmi2CallbackLogger,
+    env: fmi2ComponentEnvironment,
+}
+
+fn c_text(s: &str) -> CString {
+    CString::new(s.replace('\0', "\u{FFFD}")).unwrap_or_default()
+}
+
+impl Sink for CLogger {
+    fn emit(&mut self, instance_name: &str, status: Status, category: &str, message: &str) {
+        let name = c_text(instance_name);
+        let cat = c_text(category);
+        let msg = c_text(message);
+        // SAFETY: `f` is the importer's logger (non-NULL, checked at instantiation); all strings
+        // are NUL-terminated and live across the call; the message has no unescaped `%`.
+        unsafe {
+            (self.f)(
+                self.env,
+                name.as_ptr(),
+                status as fmi2Status,
+                cat.as_ptr(),
+                msg.as_ptr(),
+            )
+        }
+    }
+}
+
+const COMPONENT_TAG: u64 = 0x464d_4932_494e_5354; // "FMI2INST"
+
+/// What an `fmi2Component` points to.
+struct Component<M: Model> {
+    tag: u64,
+    inst: Instance<M>,
+}
+
+/// Recover the instance behind `c`, or `None` for NULL or a pointer that is not a live instance
+/// of this model (checked by a tag, which catches most stale pointers).
+unsafe fn instance<'a, M: Model>(c: fmi2Component) -> Option<&'a mut Instance<M>> {
+    if c.is_null() || (c as usize) % std::mem::align_of::<Component<M>>() != 0 {
+        return None;
+    }
+    let comp = &mut *(c as *mut Component<M>);
+    (comp.tag == COMPONENT_TAG).then_some(&mut comp.inst)
+}
+
+fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = p.downcast_ref::<&str>() {
+        s.to_string()
+    } else if let Some(s) = p.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic".to_string()
+    }
+}
+
+/// Run `f` on the instance behind `c`: NULL or foreign pointers give fmi2Error, a panic is caught,
+/// logged and turned into fmi2Error.
+unsafe fn with<M: Model>(
+    c: fmi2Component,
+    func: &str,
+    f: impl FnOnce(&mut Instance<M>) -> Status,
+) -> fmi2Status {
+    let Some(inst) = instance::<M>(c) else {
+        return ERROR;
+    };
+    let inst_ptr: *mut Instance<M> = inst;
+    match catch_unwind(AssertUnwindSafe(|| f(&mut *inst_ptr))) {
+        Ok(s) => s as fmi2Status,
+        Err(p) => {
+            let msg = format!("internal error (panic): {}", panic_text(p.as_ref()));
+            let _ = catch_unwind(AssertUnwindSafe(|| (*inst_ptr).fail(func, &msg)));
+            ERROR
+        }
+    }
+}
+
+/// A C string argument as `&str`, or an error message.
+unsafe fn arg_str<'a>(p: fmi2String, what: &str) -> Result<&'a str, String> {
+    if p.is_null() {
+        return Err(format!("{what} is NULL"));
+    }
+    CStr::from_ptr(p)
+        .to_str()
+        .map_err(|_| format!("{what} is not valid UTF-8"))
+}
+
+/// An array argument as a slice; NULL is allowed only for an empty array.
+unsafe fn arg_slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], String> {
+    if n == 0 {
+        return Ok(&[]);
+    }
+    if p.is_null() {
+        return Err(format!("{what} is NULL but {n} values were requested"));
+    }
+    if n > (isize::MAX as usize) / std::mem::size_of::<T>().max(1) {
+        return Err(format!("{what}: count {n} is too large"));
+    }
+    Ok(std::slice::from_raw_parts(p, n))
+}
+
+unsafe fn arg_slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], String> {
+    if n == 0 {
+        return Ok(&mut []);
+    }
+    if p.is_null() {
+        return Err(format!("{what} is NULL but {n} values were requested"));
+    }
+    if n > (isize::MAX as usize) / std::mem::size_of::<T>().max(1) {
+        return Err(format!("{what}: count {n} is too large"));
+    }
+    Ok(std::slice::from_raw_parts_mut(p, n))
+}
+
+pub fn get_types_platform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+pub fn get_version() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+pub unsafe fn instantiate<M: Model>(
+    guid_compiled: &'static str,
+    instance_name: fmi2String,
+    fmu_type: fmi2Type,
+    guid: fmi2String,
+    _resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    let r = catch_unwind(AssertUnwindSafe(|| {
+        if functions.is_null() {
+            return std::ptr::null_mut();
+        }
+        let f = &*functions;
+        let Some(logger) = f.logger else {
+            return std::ptr::null_mut();
+        };
+        let mut log = CLogger {
+            f: logger,
+            env: f.componentEnvironment,
+        };
+        let name = match arg_str(instance_name, "instanceName") {
+            Ok("") => Err("instanceName is empty".to_string()),
+            other => other.map(str::to_string),
+        };
+        let name = match name {
+            Ok(n) => n,
+            Err(e) => {
+                log.emit(
+                    "",
+                    Status::Error,
+                    "logStatusError",
+                    &crate::logging::escape(&format!("fmi2Instantiate: {e}")),
+                );
+                return std::ptr::null_mut();
+            }
+        };
+        let fail = |log: &mut CLogger, msg: String| {
+            log.emit(
+                &name,
+                Status::Error,
+                "logStatusError",
+                &crate::logging::escape(&format!("fmi2Instantiate: {msg}")),
+            );
+            std::ptr::null_mut()
+        };
+        if fmu_type != fmi2CoSimulation {
+            return fail(
+                &mut log,
+                format!(
+                    "fmuType {fmu_type} requested, but {} is a co-simulation FMU only",
+                    M::info().model_identifier
+                ),
+            );
+        }
+        match arg_str(guid, "fmuGUID") {
+            Err(e) => return fail(&mut log, e),
+            Ok(g) if g != guid_compiled => {
+                return fail(
+                    &mut log,
+                    format!("GUID {g} does not match the GUID of this binary {guid_compiled}: modelDescription.xml and binary differ"),
+                )
+            }
+            Ok(_) => {}
+        }
+        let inst = Instance::<M>::new(&name, guid_compiled, logging_on != 0, Box::new(log));
+        let comp = Box::new(Component {
+            tag: COMPONENT_TAG,
+            inst,
+        });
+        Box::into_raw(comp) as fmi2Component
+    }));
+    r.unwrap_or(std::ptr::null_mut())
+}
+
+pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
+    if instance::<M>(c).is_none() {
+        return;
+    }
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        let mut comp = Box::from_raw(c as *mut Component<M>);
+        comp.tag = 0;
+        drop(comp);
+    }));
+}
+
+pub unsafe fn set_debug_logging<M: Model>(
+    c: fmi2Component,
+    on: fmi2Boolean,
+    n: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    with::<M>(c, "fmi2SetDebugLogging", |inst| {
+        const F: &str = "fmi2SetDebugLogging";
+        let cats = match arg_slice(categories, n, "categories") {
+            Ok(c) => c,
+            Err(e) => return inst.fail(F, &e),
+        };
+        let mut names = Vec::with_capacity(cats.len());
+        for &p in cats {
+            match arg_str(p, "category name") {
+                Ok(s) => names.push(s),
+                Err(e) => return inst.fail(F, &e),
+            }
+        }
+        inst.set_debug_logging(on != 0, &names)
+    })
+}
+
+pub unsafe fn setup_experiment<M: Model>(
+    c: fmi2Component,
+    tol_defined: fmi2Boolean,
+    tol: fmi2Real,
+    start: fmi2Real,
+    stop_defined: fmi2Boolean,
+    stop: fmi2Real,
+) -> fmi2Status {
+    with::<M>(c, "fmi2SetupExperiment", |inst| {
+        inst.setup_experiment(
+            (tol_defined != 0).then_some(tol),
+            start,
+            (stop_defined != 0).then_some(stop),
+        )
+    })
+}
+
+pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    with::<M>(c, "fmi2EnterInitializationMode", |i| {
+        i.enter_initialization_mode()
+    })
+}
+
+pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    with::<M>(c, "fmi2ExitInitializationMode", |i| {
+        i.exit_initialization_mode()
+    })
+}
+
+pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
+    with::<M>(c, "fmi2Terminate", |i| i.terminate())
+}
+
+pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
+    with::<M>(c, "fmi2Reset", |i| i.reset())
+}
+
+pub unsafe fn get_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *mut fmi2Real,
+) -> fmi2Status {
+    with::<M>(c, "fmi2GetReal", |inst| {
+        match (arg_slice(vr, n, "vr"), arg_slice_mut(v, n, "value")) {
+            (Ok(vr), Ok(v)) => inst.get_real(vr, v),
+            (Err(e), _) | (_, Err(e)) => inst.fail("fmi2GetReal", &e),
+        }
+    })
+}
+
+pub unsafe fn get_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *mut fmi2Integer,
+) -> fmi2Status {
+    with::<M>(c, "fmi2GetInteger", |inst| {
+        match (arg_slice(vr, n, "vr"), arg_slice_mut(v, n, "value")) {
+            (Ok(vr), Ok(v)) => inst.get("fmi2GetInteger", Kind::Integer, vr, &mut |k, g| {
+                if let Got::Integer(x) = g {
+                    v[k] = x;
+                }
+            }),
+            (Err(e), _) | (_, Err(e)) => inst.fail("fmi2GetInteger", &e),
+        }
+    })
+}
+
+pub unsafe fn get_boolean<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *mut fmi2Boolean,
+) -> fmi2Status {
+    with::<M>(c, "fmi2GetBoolean", |inst| {
+        match (arg_slice(vr, n, "vr"), arg_slice_mut(v, n, "value")) {
+            (Ok(vr), Ok(v)) => inst.get("fmi2GetBoolean", Kind::Boolean, vr, &mut |k, g| {
+                if let Got::Boolean(x) = g {
+                    v[k] = if x { fmi2True } else { fmi2False };
+                }
+            }),
+            (Err(e), _) | (_, Err(e)) => inst.fail("fmi2GetBoolean", &e),
+        }
+    })
+}
+
+pub unsafe fn get_string<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *mut fmi2String,
+) -> fmi2Status {
+    with::<M>(c, "fmi2GetString", |inst| {
+        match (arg_slice(vr, n, "vr"), arg_slice_mut(v, n, "value")) {
+            (Ok(vr), Ok(v)) => {
+                let mut texts = vec![CString::default(); vr.len()];
+                let s = inst.get("fmi2GetString", Kind::String, vr, &mut |k, g| {
+                    if let Got::String(x) = g {
+                        texts[k] = c_text(&x);
+                    }
+                });
+                if s == Status::Ok {
+                    for (k, t) in texts.iter().enumerate() {
+                        v[k] = t.as_ptr();
+                    }
+                    inst.strings = texts;
+                }
+                s
+            }
+            (Err(e), _) | (_, Err(e)) => inst.fail("fmi2GetString", &e),
+        }
+    })
+}
+
+pub unsafe fn set_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *const fmi2Real,
+) -> fmi2Status {
+    with::<M>(c, "fmi2SetReal", |inst| {
+        match (arg_slice(vr, n, "vr"), arg_slice(v, n, "value")) {
+            (Ok(vr), Ok(v)) => inst.set_real(vr, v),
+            (Err(e), _) | (_, Err(e)) => inst.fail("fmi2SetReal", &e),
+        }
+    })
+}
+
+pub unsafe fn set_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *const fmi2Integer,
+) -> fmi2Status {
+    with::<M>(c, "fmi2SetInteger", |inst| {
+        match (arg_slice(vr, n, "vr"), arg_slice(v, n, "value")) {
+            (Ok(vr), Ok(v)) => inst.set("fmi2SetInteger", Kind::Integer, vr, &|k| {
+                Value::Integer(v[k])
+            }),
+            (Err(e), _) | (_, Err(e)) => inst.fail("fmi2SetInteger", &e),
+        }
+    })
+}
+
+pub unsafe fn set_boolean<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *const fmi2Boolean,
+) -> fmi2Status {
+    with::<M>(c, "fmi2SetBoolean", |inst| {
+        match (arg_slice(vr, n, "vr"), arg_slice(v, n, "value")) {
+            (Ok(vr), Ok(v)) => inst.set("fmi2SetBoolean", Kind::Boolean, vr, &|k| {
+                Value::Boolean(v[k] != 0)
+            }),
+            (Err(e), _) | (_, Err(e)) => inst.fail("fmi2SetBoolean", &e),
+        }
+    })
+}
+
+pub unsafe fn set_string<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *const fmi2String,
+) -> fmi2Status {
+    with::<M>(c, "fmi2SetString", |inst| {
+        const F: &str = "fmi2SetString";
+        let (vr, ptrs) = match (arg_slice(vr, n, "vr"), arg_slice(v, n, "value")) {
+            (Ok(a), Ok(b)) => (a, b),
+            (Err(e), _) | (_, Err(e)) => return inst.fail(F, &e),
+        };
+        let mut texts = Vec::with_capacity(n);
+        for &p in ptrs {
+            match arg_str(p, "string value") {
+                Ok(s) => texts.push(s.to_string()),
+                Err(e) => return inst.fail(F, &e),
+            }
+        }
+        inst.set(F, Kind::String, vr, &|k| Value::String(&texts[k]))
+    })
+}
+
+unsafe fn snapshot_ref<'a, M: Model>(s: fmi2FMUstate, guid: &str) -> Option<&'a mut Snapshot<M>> {
+    if s.is_null() || (s as usize) % std::mem::align_of::<Snapshot<M>>() != 0 {
+        return None;
+    }
+    let snap = &mut *(s as *mut Snapshot<M>);
+    snap.belongs_to(guid).then_some(snap)
+}
+
+pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    with::<M>(c, "fmi2GetFMUstate", |inst| {
+        const F: &str = "fmi2GetFMUstate";
+        if state.is_null() {
+            return inst.fail(F, "FMUstate is NULL");
+        }
+        let snap = match inst.get_state() {
+            Ok(s) => s,
+            Err(s) => return s,
+        };
+        if let Some(existing) = snapshot_ref::<M>(*state, inst.guid()) {
+            *existing = snap;
+        } else if !(*state).is_null() {
+            return inst.fail(F, "*FMUstate is neither NULL nor a state of this model");
+        } else {
+            *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
+        }
+        Status::Ok
+    })
+}
+
+pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
+    with::<M>(c, "fmi2SetFMUstate", |inst| {
+        if let Err(s) = inst.check(Func::SetFmuState, "fmi2SetFMUstate") {
+            return s;
+        }
+        match snapshot_ref::<M>(state, inst.guid()) {
+            Some(snap) => inst.set_state(snap),
+            None => inst.fail(
+                "fmi2SetFMUstate",
+                "FMUstate is NULL or not a state of this model",
+            ),
+        }
+    })
+}
+
+pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    with::<M>(c, "fmi2FreeFMUstate", |inst| {
+        const F: &str = "fmi2FreeFMUstate";
+        if let Err(s) = inst.check(Func::FreeFmuState, F) {
+            return s;
+        }
+        if state.is_null() {
+            return inst.fail(F, "FMUstate is NULL");
+        }
+        if (*state).is_null() {
+            return Status::Ok;
+        }
+        match snapshot_ref::<M>(*state, inst.guid()) {
+            Some(snap) => {
+                snap.invalidate();
+                drop(Box::from_raw(snap as *mut Snapshot<M>));
+                *state = std::ptr::null_mut();
+                Status::Ok
+            }
+            None => inst.fail(F, "*FMUstate is not a state of this model"),
+        }
+    })
+}
+
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
+    with::<M>(c, "fmi2SerializedFMUstateSize", |inst| {
+        const F: &str = "fmi2SerializedFMUstateSize";
+        if size.is_null() {
+            return inst.fail(F, "size is NULL");
+        }
+        let Some(snap) = snapshot_ref::<M>(state, inst.guid()) else {
+            return inst.fail(F, "FMUstate is NULL or not a state of this model");
+        };
+        match inst.serialize(snap) {
+            Ok(b) => {
+                *size = b.len();
+                Status::Ok
+            }
+            Err(s) => s,
+        }
+    })
+}
+
+pub unsafe fn serialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    buf: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    with::<M>(c, "fmi2SerializeFMUstate", |inst| {
+        const F: &str = "fmi2SerializeFMUstate";
+        let Some(snap) = snapshot_ref::<M>(state, inst.guid()) else {
+            return inst.fail(F, "FMUstate is NULL or not a state of this model");
+        };
+        let bytes = match inst.serialize(snap) {
+            Ok(b) => b,
+            Err(s) => return s,
+        };
+        if size < bytes.len() {
+            let msg = format!(
+                "buffer of {size} bytes is smaller than the {} bytes needed",
+                bytes.len()
+            );
+            return inst.fail(F, &msg);
+        }
+        match arg_slice_mut(buf as *mut u8, bytes.len(), "serializedState") {
+            Ok(out) => {
+                out.copy_from_slice(&bytes);
+                Status::Ok
+            }
+            Err(e) => inst.fail(F, &e),
+        }
+    })
+}
+
+pub unsafe fn deserialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    buf: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    with::<M>(c, "fmi2DeSerializeFMUstate", |inst| {
+        const F: &str = "fmi2DeSerializeFMUstate";
+        if state.is_null() {
+            return inst.fail(F, "FMUstate is NULL");
+        }
+        if buf.is_null() {
+            return inst.fail(F, "serializedState is NULL");
+        }
+        let bytes = match arg_slice(buf as *const u8, size, "serializedState") {
+            Ok(b) => b,
+            Err(e) => return inst.fail(F, &e),
+        };
+        let snap = match inst.deserialize(bytes) {
+            Ok(s) => s,
+            Err(s) => return s,
+        };
+        if let Some(existing) = snapshot_ref::<M>(*state, inst.guid()) {
+            *existing = snap;
+        } else {
+            *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
+        }
+        Status::Ok
+    })
+}
+
+/// Capabilities this layer does not provide (the model description says so): the call is
+/// checked for the state, then refused with fmi2Error and a message.
+pub unsafe fn unsupported<M: Model>(
+    c: fmi2Component,
+    func: Func,
+    name: &str,
+    why: &str,
+) -> fmi2Status {
+    with::<M>(c, name, |inst| {
+        if let Err(s) = inst.check(func, name) {
+            return s;
+        }
+        inst.fail(name, why)
+    })
+}
+
+pub unsafe fn do_step<M: Model>(
+    c: fmi2Component,
+    t: fmi2Real,
+    h: fmi2Real,
+    _no_prior: fmi2Boolean,
+) -> fmi2Status {
+    with::<M>(c, "fmi2DoStep", |inst| inst.do_step(t, h))
+}
+
+pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
+    with::<M>(c, "fmi2CancelStep", |inst| {
+        let state = inst.state().name();
+        inst.fail(
+            "fmi2CancelStep",
+            &format!(
+                "no asynchronous step is in progress (state {state}; fmi2DoStep is synchronous)"
+            ),
+        )
+    })
+}
+
+unsafe fn status_query<M: Model>(
+    c: fmi2Component,
+    name: &str,
+    f: impl FnOnce(&mut Instance<M>) -> Status,
+) -> fmi2Status {
+    with::<M>(c, name, |inst| {
+        if let Err(s) = inst.check(Func::GetStatus, name) {
+            return s;
+        }
+        f(inst)
+    })
+}
+
+pub unsafe fn get_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Status,
+) -> fmi2Status {
+    status_query::<M>(c, "fmi2GetStatus", |inst| {
+        if value.is_null() {
+            return inst.fail("fmi2GetStatus", "value is NULL");
+        }
+        let _ = kind;
+        inst.discard(
+            "fmi2GetStatus",
+            "no asynchronous fmi2DoStep is pending: there is no status to report",
+        )
+    })
+}
+
+pub unsafe fn get_real_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    status_query::<M>(c, "fmi2GetRealStatus", |inst| {
+        if value.is_null() {
+            return inst.fail("fmi2GetRealStatus", "value is NULL");
+        }
+        if kind == fmi2LastSuccessfulTime {
+            *value = inst.last_successful_time();
+            Status::Ok
+        } else {
+            inst.discard(
+                "fmi2GetRealStatus",
+                &format!("status kind {kind} has no Real value"),
+            )
+        }
+    })
+}
+
+pub unsafe fn get_integer_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    status_query::<M>(c, "fmi2GetIntegerStatus", |inst| {
+        if value.is_null() {
+            return inst.fail("fmi2GetIntegerStatus", "value is NULL");
+        }
+        inst.discard(
+            "fmi2GetIntegerStatus",
+            &format!("status kind {kind} has no Integer value"),
+        )
+    })
+}
+
+pub unsafe fn get_boolean_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    status_query::<M>(c, "fmi2GetBooleanStatus", |inst| {
+        if value.is_null() {
+            return inst.fail("fmi2GetBooleanStatus", "value is NULL");
+        }
+        if kind == fmi2Terminated {
+            // The slave never asks to end the simulation.
+            *value = fmi2False;
+            Status::Ok
+        } else {
+            inst.discard(
+                "fmi2GetBooleanStatus",
+                &format!("status kind {kind} has no Boolean value"),
+            )
+        }
+    })
+}
+
+pub unsafe fn get_string_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    status_query::<M>(c, "fmi2GetStringStatus", |inst| {
+        if value.is_null() {
+            return inst.fail("fmi2GetStringStatus", "value is NULL");
+        }
+        inst.discard(
+            "fmi2GetStringStatus",
+            &format!("status kind {kind} has no String value (no pending step)"),
+        )
+    })
+}
+
+#[allow(dead_code)]
+const _: (fmi2Status, fmi2Status, fmi2StatusKind, fmi2Type) = (
+    OK,
+    DISCARD,
+    fmi2DoStepStatus + fmi2PendingStatus,
+    fmi2ModelExchange,
+);
+
+/// Export the FMI 2.0 co-simulation C API for a model type. Use once, in the FMU's cdylib crate:
+/// `fmi::export_fmu!(my_models::Thing, include_str!(concat!(env!("OUT_DIR"), "/guid.txt")));`
+#[macro_export]
+macro_rules! export_fmu {
+    ($model:ty, $guid:expr) => {
+        const _FMI_GUID: &str = $guid;
+        use $crate::abi as _fmi_abi;
+        use $crate::abi::*;
+
+        #[no_mangle]
+        pub extern "C" fn fmi2GetTypesPlatform() -> *const ::std::ffi::c_char {
+            _fmi_abi::get_types_platform()
+        }
+        #[no_mangle]
+        pub extern "C" fn fmi2GetVersion() -> *const ::std::ffi::c_char {
+            _fmi_abi::get_version()
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2SetDebugLogging(
+            c: fmi2Component,
+            on: fmi2Boolean,
+            n: usize,
+            cats: *const fmi2String,
+        ) -> fmi2Status {
+            _fmi_abi::set_debug_logging::<$model>(c, on, n, cats)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2Instantiate(
+            name: fmi2String,
+            ty: fmi2Type,
+            guid: fmi2String,
+            resources: fmi2String,
+            functions: *const fmi2CallbackFunctions,
+            visible: fmi2Boolean,
+            logging_on: fmi2Boolean,
+        ) -> fmi2Component {
+            _fmi_abi::instantiate::<$model>(
+                _FMI_GUID, name, ty, guid, resources, functions, visible, logging_on,
+            )
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+            _fmi_abi::free_instance::<$model>(c)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2SetupExperiment(
+            c: fmi2Component,
+            tol_defined: fmi2Boolean,
+            tol: fmi2Real,
+            start: fmi2Real,
+            stop_defined: fmi2Boolean,
+            stop: fmi2Real,
+        ) -> fmi2Status {
+            _fmi_abi::setup_experiment::<$model>(c, tol_defined, tol, start, stop_defined, stop)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+            _fmi_abi::enter_initialization_mode::<$model>(c)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+            _fmi_abi::exit_initialization_mode::<$model>(c)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+            _fmi_abi::terminate::<$model>(c)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+            _fmi_abi::reset::<$model>(c)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2GetReal(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            n: usize,
+            v: *mut fmi2Real,
+        ) -> fmi2Status {
+            _fmi_abi::get_real::<$model>(c, vr, n, v)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2GetInteger(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            n: usize,
+            v: *mut fmi2Integer,
+        ) -> fmi2Status {
+            _fmi_abi::get_integer::<$model>(c, vr, n, v)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2GetBoolean(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            n: usize,
+            v: *mut fmi2Boolean,
+        ) -> fmi2Status {
+            _fmi_abi::get_boolean::<$model>(c, vr, n, v)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2GetString(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            n: usize,
+            v: *mut fmi2String,
+        ) -> fmi2Status {
+            _fmi_abi::get_string::<$model>(c, vr, n, v)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2SetReal(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            n: usize,
+            v: *const fmi2Real,
+        ) -> fmi2Status {
+            _fmi_abi::set_real::<$model>(c, vr, n, v)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2SetInteger(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            n: usize,
+            v: *const fmi2Integer,
+        ) -> fmi2Status {
+            _fmi_abi::set_integer::<$model>(c, vr, n, v)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2SetBoolean(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            n: usize,
+            v: *const fmi2Boolean,
+        ) -> fmi2Status {
+            _fmi_abi::set_boolean::<$model>(c, vr, n, v)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2SetString(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            n: usize,
+            v: *const fmi2String,
+        ) -> fmi2Status {
+            _fmi_abi::set_string::<$model>(c, vr, n, v)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2GetFMUstate(
+            c: fmi2Component,
+            s: *mut fmi2FMUstate,
+        ) -> fmi2Status {
+            _fmi_abi::get_fmu_state::<$model>(c, s)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status {
+            _fmi_abi::set_fmu_state::<$model>(c, s)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2FreeFMUstate(
+            c: fmi2Component,
+            s: *mut fmi2FMUstate,
+        ) -> fmi2Status {
+            _fmi_abi::free_fmu_state::<$model>(c, s)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+            c: fmi2Component,
+            s: fmi2FMUstate,
+            size: *mut usize,
+        ) -> fmi2Status {
+            _fmi_abi::serialized_fmu_state_size::<$model>(c, s, size)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2SerializeFMUstate(
+            c: fmi2Component,
+            s: fmi2FMUstate,
+            buf: *mut fmi2Byte,
+            size: usize,
+        ) -> fmi2Status {
+            _fmi_abi::serialize_fmu_state::<$model>(c, s, buf, size)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+            c: fmi2Component,
+            buf: *const fmi2Byte,
+            size: usize,
+            s: *mut fmi2FMUstate,
+        ) -> fmi2Status {
+            _fmi_abi::deserialize_fmu_state::<$model>(c, buf, size, s)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+            c: fmi2Component,
+            _u: *const fmi2ValueReference,
+            _nu: usize,
+            _k: *const fmi2ValueReference,
+            _nk: usize,
+            _dk: *const fmi2Real,
+            _du: *mut fmi2Real,
+        ) -> fmi2Status {
+            _fmi_abi::unsupported::<$model>(
+                c,
+                $crate::state::Func::GetDirectionalDerivative,
+                "fmi2GetDirectionalDerivative",
+                "directional derivatives are not provided (providesDirectionalDerivative=false)",
+            )
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+            c: fmi2Component,
+            _vr: *const fmi2ValueReference,
+            _n: usize,
+            _order: *const fmi2Integer,
+            _v: *const fmi2Real,
+        ) -> fmi2Status {
+            _fmi_abi::unsupported::<$model>(
+                c,
+                $crate::state::Func::SetRealInputDerivatives,
+                "fmi2SetRealInputDerivatives",
+                "input derivatives are not used (canInterpolateInputs=false)",
+            )
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+            c: fmi2Component,
+            _vr: *const fmi2ValueReference,
+            _n: usize,
+            _order: *const fmi2Integer,
+            _v: *mut fmi2Real,
+        ) -> fmi2Status {
+            _fmi_abi::unsupported::<$model>(
+                c,
+                $crate::state::Func::GetRealOutputDerivatives,
+                "fmi2GetRealOutputDerivatives",
+                "output derivatives are not provided (maxOutputDerivativeOrder=0)",
+            )
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2DoStep(
+            c: fmi2Component,
+            t: fmi2Real,
+            h: fmi2Real,
+            no_prior: fmi2Boolean,
+        ) -> fmi2Status {
+            _fmi_abi::do_step::<$model>(c, t, h, no_prior)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+            _fmi_abi::cancel_step::<$model>(c)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2GetStatus(
+            c: fmi2Component,
+            k: fmi2StatusKind,
+            v: *mut fmi2Status,
+        ) -> fmi2Status {
+            _fmi_abi::get_status::<$model>(c, k, v)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2GetRealStatus(
+            c: fmi2Component,
+            k: fmi2StatusKind,
+            v: *mut fmi2Real,
+        ) -> fmi2Status {
+            _fmi_abi::get_real_status::<$model>(c, k, v)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2GetIntegerStatus(
+            c: fmi2Component,
+            k: fmi2StatusKind,
+            v: *mut fmi2Integer,
+        ) -> fmi2Status {
+            _fmi_abi::get_integer_status::<$model>(c, k, v)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2GetBooleanStatus(
+            c: fmi2Component,
+            k: fmi2StatusKind,
+            v: *mut fmi2Boolean,
+        ) -> fmi2Status {
+            _fmi_abi::get_boolean_status::<$model>(c, k, v)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2GetStringStatus(
+            c: fmi2Component,
+            k: fmi2StatusKind,
+            v: *mut fmi2String,
+        ) -> fmi2Status {
+            _fmi_abi::get_string_status::<$model>(c, k, v)
+        }
+    };
+}

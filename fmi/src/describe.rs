@@ -1,0 +1,377 @@
+//! Derive the model description of a [`Model`] from its declarations, and its GUID.
+//!
+//! Everything comes from `Model::info`, `Model::units` and `Model::variables`; start values are
+//! read from `Model::default()` through the declared getters, so the XML can never disagree with
+//! the binary. The GUID is a SHA-256 fingerprint of the XML written with an empty GUID.
+
+use crate::logging::CATEGORIES;
+use crate::model::{Access, Model, Var};
+use md::{Causality, Initial, Variability};
+use model_description as md;
+use sha2::{Digest, Sha256};
+
+/// A declaration that breaks an FMI rule. Raised when the description is derived (at build
+/// time, by the FMU's build script, and by the tests).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DeclarationError(pub String);
+
+impl std::fmt::Display for DeclarationError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "invalid variable declaration: {}", self.0)
+    }
+}
+
+impl std::error::Error for DeclarationError {}
+
+fn has_start<M>(v: &Var<M>) -> bool {
+    matches!(v.initial, Some(Initial::Exact) | Some(Initial::Approx))
+        || v.causality == Causality::Input
+}
+
+fn check_var<M: Model>(v: &Var<M>, units: &[md::Unit], start: &M) -> Result<(), DeclarationError> {
+    let err = |m: String| Err(DeclarationError(format!("{}: {m}", v.name)));
+    if v.name.is_empty() || v.name.chars().any(|c| c.is_control()) {
+        return err("empty name or control character".into());
+    }
+    if v.description.is_empty() {
+        return err("no description".into());
+    }
+    let real = matches!(v.access, Access::Real(..));
+    if !real && v.variability == Variability::Continuous {
+        return err("only Real variables may be continuous".into());
+    }
+    let legal = matches!(
+        (v.causality, v.variability, v.initial),
+        (
+            Causality::Parameter,
+            Variability::Fixed | Variability::Tunable,
+            Some(Initial::Exact)
+        ) | (
+            Causality::CalculatedParameter,
+            Variability::Fixed | Variability::Tunable,
+            Some(Initial::Calculated | Initial::Approx)
+        ) | (
+            Causality::Input,
+            Variability::Discrete | Variability::Continuous,
+            None
+        ) | (
+            Causality::Output,
+            Variability::Constant,
+            Some(Initial::Exact)
+        ) | (
+            Causality::Output,
+            Variability::Discrete | Variability::Continuous,
+            Some(Initial::Calculated | Initial::Exact | Initial::Approx)
+        ) | (Causality::Local, _, _)
+    );
+    if !legal {
+        return err(format!(
+            "illegal combination causality={:?} variability={:?} initial={:?}",
+            v.causality, v.variability, v.initial
+        ));
+    }
+    if let Some(u) = v.unit {
+        let Some(def) = units.iter().find(|d| d.name == u) else {
+            return err(format!("unit {u} is not declared in Model::units()"));
+        };
+        if let Some(du) = v.display_unit {
+            if !def.display_units.iter().any(|d| d.name == du) {
+                return err(format!("display unit {du} is not a display unit of {u}"));
+            }
+        }
+    } else if v.display_unit.is_some() {
+        return err("display unit without unit".into());
+    }
+    if (v.unit.is_some() || v.min.is_some() || v.max.is_some()) && !real {
+        if v.unit.is_some() {
+            return err("unit on a non-Real variable".into());
+        }
+    }
+    if let (Some(lo), Some(hi)) = (v.min, v.max) {
+        if lo > hi {
+            return err(format!("min {lo} > max {hi}"));
+        }
+    }
+    if let Access::Real(get, _) = v.access {
+        let s = get(start);
+        if has_start(v) {
+            if !s.is_finite() {
+                return err(format!("start value {s} is not finite"));
+            }
+            if v.min.is_some_and(|lo| s < lo) || v.max.is_some_and(|hi| s > hi) {
+                return err(format!(
+                    "start value {s} outside [{:?}, {:?}]",
+                    v.min, v.max
+                ));
+            }
+        }
+    }
+    if !v.depends_on.is_empty() && v.causality != Causality::Output {
+        return err("depends_on is only meaningful for outputs".into());
+    }
+    Ok(())
+}
+
+fn scalar<M: Model>(vr: u32, v: &Var<M>, start: &M) -> md::ScalarVariable {
+    let with_start = has_start(v);
+    let kind = match &v.access {
+        Access::Real(get, _) => md::VariableKind::Real(md::RealAttributes {
+            unit: v.unit.map(str::to_string),
+            display_unit: v.display_unit.map(str::to_string),
+            min: v.min,
+            max: v.max,
+            start: with_start.then(|| get(start)),
+        }),
+        Access::Integer(get, _) => md::VariableKind::Integer(md::IntegerAttributes {
+            min: v.min.map(|x| x as i32),
+            max: v.max.map(|x| x as i32),
+            start: with_start.then(|| get(start)),
+        }),
+        Access::Boolean(get, _) => md::VariableKind::Boolean(md::BooleanAttributes {
+            start: with_start.then(|| get(start)),
+        }),
+        Access::String(get, _) => md::VariableKind::String(md::StringAttributes {
+            start: with_start.then(|| get(start)),
+        }),
+        Access::Enumeration(ty, get, _) => {
+            md::VariableKind::Enumeration(md::EnumerationAttributes {
+                declared_type: ty.name.to_string(),
+                min: Some(1),
+                max: Some(ty.items.len() as i32),
+                start: with_start.then(|| get(start)),
+            })
+        }
+    };
+    md::ScalarVariable {
+        name: v.name.to_string(),
+        value_reference: vr,
+        description: Some(v.description.to_string()),
+        causality: v.causality,
+        variability: v.variability,
+        initial: match (v.causality, v.initial) {
+            // `exact` is the only (and default) initial of a parameter; write it anyway.
+            (_, i) => i,
+        },
+        kind,
+    }
+}
+
+/// The model description of `M` with the given GUID.
+pub fn model_description<M: Model>(guid: &str) -> Result<md::ModelDescription, DeclarationError> {
+    let info = M::info();
+    let units = M::units();
+    let vars = M::variables();
+    let start = M::default();
+    if !info
+        .model_identifier
+        .chars()
+        .all(|c| c.is_ascii_alphanumeric() || c == '_')
+        || info
+            .model_identifier
+            .starts_with(|c: char| c.is_ascii_digit())
+        || info.model_identifier.is_empty()
+    {
+        return Err(DeclarationError(format!(
+            "model identifier {:?} is not a C identifier",
+            info.model_identifier
+        )));
+    }
+    if vars.is_empty() {
+        return Err(DeclarationError(
+            "a model needs at least one variable".into(),
+        ));
+    }
+    for (i, v) in vars.iter().enumerate() {
+        check_var(v, &units, &start)?;
+        if vars[..i].iter().any(|w| w.name == v.name) {
+            return Err(DeclarationError(format!("{}: name is not unique", v.name)));
+        }
+    }
+    // 1-based index in ModelVariables of each variable, by name.
+    let index_of = |name: &str| {
+        vars.iter()
+            .position(|w| w.name == name)
+            .map(|p| p as u32 + 1)
+    };
+
+    let mut enum_types: Vec<&'static crate::model::EnumType> = Vec::new();
+    for v in &vars {
+        if let Access::Enumeration(ty, ..) = v.access {
+            if !enum_types.iter().any(|t| t.name == ty.name) {
+                enum_types.push(ty);
+            }
+        }
+    }
+    let used_units: Vec<md::Unit> = units
+        .iter()
+        .filter(|u| vars.iter().any(|v| v.unit == Some(u.name.as_str())))
+        .cloned()
+        .collect();
+
+    let mut outputs = Vec::new();
+    let mut initial_unknowns = Vec::new();
+    // Knowns during initialization: inputs and exact-initial parameters.
+    let init_knowns: Vec<u32> = vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Input || (v.causality == Causality::Parameter))
+        .map(|(i, _)| i as u32 + 1)
+        .collect();
+    let params: Vec<u32> = vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Parameter)
+        .map(|(i, _)| i as u32 + 1)
+        .collect();
+    for (i, v) in vars.iter().enumerate() {
+        let index = i as u32 + 1;
+        let mut deps = Vec::new();
+        for d in v.depends_on {
+            let Some(j) = index_of(d) else {
+                return Err(DeclarationError(format!(
+                    "{}: depends on unknown variable {d}",
+                    v.name
+                )));
+            };
+            if vars[j as usize - 1].causality != Causality::Input {
+                return Err(DeclarationError(format!(
+                    "{}: depends on {d}, which is not an input",
+                    v.name
+                )));
+            }
+            deps.push(j);
+        }
+        deps.sort_unstable();
+        if v.causality == Causality::Output {
+            outputs.push(md::Unknown {
+                index,
+                dependencies_kind: Some(vec!["dependent".to_string(); deps.len()]),
+                dependencies: Some(deps.clone()),
+            });
+            if matches!(v.initial, Some(Initial::Approx | Initial::Calculated)) {
+                // During initialization an output may depend on its inputs and on every
+                // parameter (they fix the initial state).
+                let mut d: Vec<u32> = deps.iter().copied().chain(params.iter().copied()).collect();
+                d.sort_unstable();
+                d.dedup();
+                initial_unknowns.push(md::Unknown {
+                    index,
+                    dependencies: Some(d),
+                    dependencies_kind: None,
+                });
+            }
+        }
+        if v.causality == Causality::CalculatedParameter {
+            initial_unknowns.push(md::Unknown {
+                index,
+                dependencies: Some(params.clone()),
+                dependencies_kind: None,
+            });
+        }
+    }
+    let _ = init_knowns;
+    let (start_time, stop_time, tolerance, step) = info.default_experiment;
+    Ok(md::ModelDescription {
+        fmi_version: "2.0".into(),
+        model_name: info.model_name.into(),
+        guid: guid.into(),
+        description: Some(info.description.into()),
+        author: Some(info.author.into()),
+        version: Some(info.version.into()),
+        license: None,
+        generation_tool: Some(format!(
+            "knuckle-fmu fmi layer {}",
+            env!("CARGO_PKG_VERSION")
+        )),
+        variable_naming_convention: "flat".into(),
+        number_of_event_indicators: 0,
+        co_simulation: md::CoSimulation {
+            model_identifier: info.model_identifier.into(),
+            needs_execution_tool: false,
+            can_handle_variable_communication_step_size: true,
+            can_interpolate_inputs: false,
+            max_output_derivative_order: 0,
+            can_run_asynchronuously: false,
+            can_be_instantiated_only_once_per_process: false,
+            can_not_use_memory_management_functions: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            provides_directional_derivative: false,
+        },
+        unit_definitions: md::UnitDefinitions { units: used_units },
+        type_definitions: md::TypeDefinitions {
+            simple_types: enum_types
+                .iter()
+                .map(|t| md::SimpleType {
+                    name: t.name.into(),
+                    description: Some(t.description.into()),
+                    enumeration: md::EnumerationType {
+                        items: t
+                            .items
+                            .iter()
+                            .enumerate()
+                            .map(|(k, (n, d))| md::EnumerationItem {
+                                name: n.to_string(),
+                                value: k as i32 + 1,
+                                description: Some(d.to_string()),
+                            })
+                            .collect(),
+                    },
+                })
+                .collect(),
+        },
+        log_categories: md::LogCategories {
+            categories: CATEGORIES
+                .iter()
+                .map(|(n, d)| md::Category {
+                    name: n.to_string(),
+                    description: Some(d.to_string()),
+                })
+                .collect(),
+        },
+        default_experiment: Some(md::DefaultExperiment {
+            start_time: Some(start_time),
+            stop_time: Some(stop_time),
+            tolerance: Some(tolerance),
+            step_size: Some(step),
+        }),
+        model_variables: md::ModelVariables {
+            variables: vars
+                .iter()
+                .enumerate()
+                .map(|(i, v)| scalar(i as u32, v, &start))
+                .collect(),
+        },
+        model_structure: md::ModelStructure {
+            outputs: (!outputs.is_empty()).then_some(md::Unknowns { unknowns: outputs }),
+            initial_unknowns: (!initial_unknowns.is_empty()).then_some(md::Unknowns {
+                unknowns: initial_unknowns,
+            }),
+        },
+    })
+}
+
+/// The GUID of `M`: SHA-256 of the XML written with an empty GUID, formatted as a UUID.
+pub fn guid<M: Model>() -> Result<String, DeclarationError> {
+    let md = model_description::<M>("")?;
+    let xml = md::write(&md).map_err(|e| DeclarationError(e.to_string()))?;
+    let digest = Sha256::digest(xml.as_bytes());
+    let h: Vec<String> = digest[..16].iter().map(|b| format!("{b:02x}")).collect();
+    let h = h.concat();
+    Ok(format!(
+        "{{{}-{}-{}-{}-{}}}",
+        &h[0..8],
+        &h[8..12],
+        &h[12..16],
+        &h[16..20],
+        &h[20..32]
+    ))
+}
+
+/// The final `modelDescription.xml` text and its GUID.
+pub fn describe<M: Model>() -> Result<(String, String), DeclarationError> {
+    let guid = guid::<M>()?;
+    let md = model_description::<M>(&guid)?;
+    let xml = md::write(&md).map_err(|e| DeclarationError(e.to_string()))?;
+    Ok((xml, guid))
+}

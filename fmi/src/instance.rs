@@ -1,0 +1,658 @@
+//! One FMU instance: the calling-sequence checks, get/set, stepping, FMU state and logging, on
+//! Rust types. `abi.rs` translates C arguments to these calls; nothing here is `unsafe`.
+
+use crate::logging::{category_index, escape, CATEGORIES};
+use crate::model::{Access, LogLevel, Model, ModelError, Phase, Var};
+use crate::snapshot::{self, Snapshot};
+use crate::state::{Func, MachineState};
+use std::ffi::CString;
+
+/// `fmi2Status`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+#[repr(i32)]
+pub enum Status {
+    Ok = 0,
+    Warning = 1,
+    Discard = 2,
+    Error = 3,
+    Fatal = 4,
+    Pending = 5,
+}
+
+/// Where log messages go: the importer's callback (see `abi.rs`) or, in tests, a Rust closure.
+pub trait Sink {
+    /// `message` is already escaped for printf and `#` references.
+    fn emit(&mut self, instance_name: &str, status: Status, category: &str, message: &str);
+}
+
+impl<F: FnMut(&str, Status, &str, &str)> Sink for F {
+    fn emit(&mut self, instance_name: &str, status: Status, category: &str, message: &str) {
+        self(instance_name, status, category, message)
+    }
+}
+
+/// A value for a Set call, checked against the declaration before anything is changed.
+pub enum Value<'a> {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+    String(&'a str),
+}
+
+/// A value read by a Get call.
+pub enum Got {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+    String(String),
+}
+
+/// The type family a Get/Set call addresses (Enumeration goes through Integer).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+impl Kind {
+    fn name(self) -> &'static str {
+        match self {
+            Kind::Real => "Real",
+            Kind::Integer => "Integer",
+            Kind::Boolean => "Boolean",
+            Kind::String => "String",
+        }
+    }
+    fn matches<M>(self, a: &Access<M>) -> bool {
+        matches!(
+            (self, a),
+            (Kind::Real, Access::Real(..))
+                | (Kind::Integer, Access::Integer(..))
+                | (Kind::Integer, Access::Enumeration(..))
+                | (Kind::Boolean, Access::Boolean(..))
+                | (Kind::String, Access::String(..))
+        )
+    }
+}
+
+/// Everything an instance is, apart from its logger: this is what an FMU state captures.
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
+pub struct Core<M> {
+    pub model: M,
+    pub state: MachineState,
+    pub time: f64,
+    pub start_time: f64,
+    pub stop_time: Option<f64>,
+    pub last_successful_time: f64,
+    pub initialized: bool,
+}
+
+impl<M: Model> Core<M> {
+    fn new() -> Self {
+        Core {
+            model: M::default(),
+            state: MachineState::Instantiated,
+            time: 0.0,
+            start_time: 0.0,
+            stop_time: None,
+            last_successful_time: 0.0,
+            initialized: false,
+        }
+    }
+}
+
+/// One FMU instance.
+pub struct Instance<M: Model> {
+    pub(crate) name: String,
+    guid: &'static str,
+    sink: Box<dyn Sink>,
+    logging_on: bool,
+    enabled: [bool; CATEGORIES.len()],
+    pub(crate) core: Core<M>,
+    vars: Vec<Var<M>>,
+    /// In initialization mode Get reads from a copy initialized with the current values, so that
+    /// outputs and calculated parameters are valid before fmi2ExitInitializationMode.
+    preview: Option<M>,
+    dirty: bool,
+    /// Buffers behind the pointers returned by fmi2GetString (valid until the next call).
+    pub(crate) strings: Vec<CString>,
+}
+
+/// Adapter that lets a model hook log through the instance's sink.
+struct HookLog<'a> {
+    name: &'a str,
+    sink: &'a mut dyn Sink,
+    on: bool,
+    enabled: &'a [bool; CATEGORIES.len()],
+}
+
+impl crate::model::Log for HookLog<'_> {
+    fn log(&mut self, level: LogLevel, message: &str) {
+        let (cat, status) = match level {
+            LogLevel::Info => ("logEvents", Status::Ok),
+            LogLevel::Warning => ("logStatusWarning", Status::Warning),
+        };
+        let i = category_index(cat).unwrap_or(0);
+        if self.on && self.enabled[i] {
+            self.sink.emit(self.name, status, cat, &escape(message));
+        }
+    }
+}
+
+impl<M: Model> Instance<M> {
+    /// A new instance in state `instantiated`. `guid` is the one compiled into the binary.
+    pub fn new(name: &str, guid: &'static str, logging_on: bool, sink: Box<dyn Sink>) -> Self {
+        Instance {
+            name: name.to_string(),
+            guid,
+            sink,
+            logging_on,
+            enabled: [true; CATEGORIES.len()],
+            core: Core::new(),
+            vars: M::variables(),
+            preview: None,
+            dirty: true,
+            strings: Vec::new(),
+        }
+    }
+
+    pub fn guid(&self) -> &'static str {
+        self.guid
+    }
+
+    pub fn state(&self) -> MachineState {
+        self.core.state
+    }
+
+    pub fn time(&self) -> f64 {
+        self.core.time
+    }
+
+    /// Read access to the model, for tests.
+    pub fn model(&self) -> &M {
+        &self.core.model
+    }
+
+    /// Log a message in `category`. Non-OK statuses are always passed to the logger (every
+    /// status other than fmi2OK comes with a message); fmi2OK messages only when debug logging
+    /// is on and the category is enabled.
+    pub fn log(&mut self, status: Status, category: &str, message: &str) {
+        let i = category_index(category).unwrap_or(0);
+        let all = category_index("logAll").unwrap_or(0);
+        let show =
+            status > Status::Warning || (self.logging_on && (self.enabled[i] || self.enabled[all]));
+        if show {
+            self.sink
+                .emit(&self.name, status, category, &escape(message));
+        }
+    }
+
+    /// Log an error from `func` and move to the error state.
+    pub fn fail(&mut self, func: &str, message: &str) -> Status {
+        self.log(
+            Status::Error,
+            "logStatusError",
+            &format!("{func}: {message}"),
+        );
+        if self.core.state != MachineState::Fatal {
+            self.core.state = MachineState::Error;
+        }
+        Status::Error
+    }
+
+    /// Log a discard from `func` (the state is left to the caller).
+    pub fn discard(&mut self, func: &str, message: &str) -> Status {
+        self.log(
+            Status::Discard,
+            "logStatusDiscard",
+            &format!("{func}: {message}"),
+        );
+        Status::Discard
+    }
+
+    /// Check the calling sequence: `Err(status)` (already logged) if `f` is not allowed now.
+    pub fn check(&mut self, f: Func, name: &str) -> Result<(), Status> {
+        if f.allowed_in(self.core.state) {
+            Ok(())
+        } else {
+            let state = self.core.state.name();
+            Err(self.fail(name, &format!("not allowed in state {state}")))
+        }
+    }
+
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status {
+        if let Err(s) = self.check(Func::SetDebugLogging, "fmi2SetDebugLogging") {
+            return s;
+        }
+        for c in categories {
+            if category_index(c).is_none() {
+                return self.fail(
+                    "fmi2SetDebugLogging",
+                    &format!("unknown log category \"{c}\""),
+                );
+            }
+        }
+        self.logging_on = on;
+        if categories.is_empty() {
+            self.enabled = [on; CATEGORIES.len()];
+        } else {
+            for c in categories {
+                if let Some(i) = category_index(c) {
+                    self.enabled[i] = on;
+                }
+            }
+        }
+        Status::Ok
+    }
+
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Status {
+        const F: &str = "fmi2SetupExperiment";
+        if let Err(s) = self.check(Func::SetupExperiment, F) {
+            return s;
+        }
+        if !start.is_finite() {
+            return self.fail(F, &format!("startTime {start} is not finite"));
+        }
+        if let Some(t) = tolerance {
+            if !(t.is_finite() && t >= 0.0) {
+                return self.fail(
+                    F,
+                    &format!("tolerance {t} is not a finite non-negative number"),
+                );
+            }
+        }
+        if let Some(s) = stop {
+            if s.is_nan() || s < start {
+                return self.fail(F, &format!("stopTime {s} is before startTime {start}"));
+            }
+        }
+        self.core.start_time = start;
+        self.core.time = start;
+        self.core.last_successful_time = start;
+        self.core.stop_time = stop;
+        Status::Ok
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> Status {
+        if let Err(s) = self.check(Func::EnterInitializationMode, "fmi2EnterInitializationMode") {
+            return s;
+        }
+        self.core.state = MachineState::InitializationMode;
+        self.dirty = true;
+        Status::Ok
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> Status {
+        const F: &str = "fmi2ExitInitializationMode";
+        if let Err(s) = self.check(Func::ExitInitializationMode, F) {
+            return s;
+        }
+        self.core.model.calculate();
+        let t0 = self.core.start_time;
+        let mut log = HookLog {
+            name: &self.name,
+            sink: self.sink.as_mut(),
+            on: self.logging_on,
+            enabled: &self.enabled,
+        };
+        match self.core.model.initialize(t0, &mut log) {
+            Ok(()) => {
+                self.core.state = MachineState::StepComplete;
+                self.core.initialized = true;
+                self.core.time = t0;
+                self.core.last_successful_time = t0;
+                self.preview = None;
+                self.dirty = false;
+                let msg = format!("initialized at t = {t0}");
+                self.log(Status::Ok, "logEvents", &msg);
+                Status::Ok
+            }
+            Err(e) => self.fail(F, e.message()),
+        }
+    }
+
+    pub fn terminate(&mut self) -> Status {
+        if let Err(s) = self.check(Func::Terminate, "fmi2Terminate") {
+            return s;
+        }
+        self.core.state = MachineState::Terminated;
+        Status::Ok
+    }
+
+    pub fn reset(&mut self) -> Status {
+        if let Err(s) = self.check(Func::Reset, "fmi2Reset") {
+            return s;
+        }
+        self.core = Core::new();
+        self.preview = None;
+        self.dirty = true;
+        self.strings.clear();
+        self.log(
+            Status::Ok,
+            "logEvents",
+            "reset to the instantiated state with start values",
+        );
+        Status::Ok
+    }
+
+    fn lookup(&mut self, func: &str, vr: u32, kind: Kind) -> Result<usize, Status> {
+        let i = vr as usize;
+        match self.vars.get(i) {
+            None => Err(self.fail(func, &format!("unknown value reference {vr}"))),
+            Some(v) if !kind.matches(&v.access) => {
+                let msg = format!(
+                    "value reference {vr} ({}) is a {} variable, not {}",
+                    v.name,
+                    v.type_name(),
+                    kind.name()
+                );
+                Err(self.fail(func, &msg))
+            }
+            Some(_) => Ok(i),
+        }
+    }
+
+    /// Read values, in initialization mode from the preview.
+    pub fn get(
+        &mut self,
+        func: &str,
+        kind: Kind,
+        vrs: &[u32],
+        out: &mut dyn FnMut(usize, Got),
+    ) -> Status {
+        if let Err(s) = self.check(Func::Get, func) {
+            return s;
+        }
+        let mut idx = Vec::with_capacity(0);
+        for &vr in vrs {
+            match self.lookup(func, vr, kind) {
+                Ok(i) => idx.push(i),
+                Err(s) => return s,
+            }
+        }
+        if self.core.state == MachineState::InitializationMode {
+            if self.dirty || self.preview.is_none() {
+                let mut p = self.core.model.clone();
+                p.calculate();
+                let mut quiet = crate::model::NoLog;
+                // An invalid parameter is reported by fmi2ExitInitializationMode; until then Get
+                // shows the values as set, with calculated parameters updated.
+                if p.initialize(self.core.start_time, &mut quiet).is_err() {
+                    p = self.core.model.clone();
+                    p.calculate();
+                }
+                self.preview = Some(p);
+                self.dirty = false;
+            }
+        }
+        let m = match (&self.preview, self.core.state) {
+            (Some(p), MachineState::InitializationMode) => p,
+            _ => &self.core.model,
+        };
+        for (k, &i) in idx.iter().enumerate() {
+            let g = match &self.vars[i].access {
+                Access::Real(g, _) => Got::Real(g(m)),
+                Access::Integer(g, _) | Access::Enumeration(_, g, _) => Got::Integer(g(m)),
+                Access::Boolean(g, _) => Got::Boolean(g(m)),
+                Access::String(g, _) => Got::String(g(m)),
+            };
+            out(k, g);
+        }
+        Status::Ok
+    }
+
+    /// Get without allocation on the hot path: Real values into a slice.
+    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Status {
+        const F: &str = "fmi2GetReal";
+        if self.core.state == MachineState::StepComplete {
+            // Fast path (every communication step): no preview, no allocation.
+            for (k, &vr) in vrs.iter().enumerate() {
+                match self.vars.get(vr as usize).map(|v| &v.access) {
+                    Some(Access::Real(g, _)) => values[k] = g(&self.core.model),
+                    _ => {
+                        return match self.lookup(F, vr, Kind::Real) {
+                            Err(s) => s,
+                            Ok(_) => self.fail(F, "internal: inconsistent lookup"),
+                        }
+                    }
+                }
+            }
+            return Status::Ok;
+        }
+        self.get(F, Kind::Real, vrs, &mut |k, g| {
+            if let Got::Real(x) = g {
+                values[k] = x;
+            }
+        })
+    }
+
+    fn phase(&self) -> Phase {
+        match self.core.state {
+            MachineState::Instantiated => Phase::Instantiated,
+            MachineState::InitializationMode => Phase::Initialization,
+            _ => Phase::Step,
+        }
+    }
+
+    /// Set values. Everything is checked first (value reference, type, causality/variability in
+    /// the current state, finiteness, enumeration range); on any problem nothing is changed.
+    pub fn set<'v>(
+        &mut self,
+        func: &str,
+        kind: Kind,
+        vrs: &[u32],
+        value: &dyn Fn(usize) -> Value<'v>,
+    ) -> Status {
+        if let Err(s) = self.check(Func::Set, func) {
+            return s;
+        }
+        let phase = self.phase();
+        for (k, &vr) in vrs.iter().enumerate() {
+            let i = match self.lookup(func, vr, kind) {
+                Ok(i) => i,
+                Err(s) => return s,
+            };
+            let v = &self.vars[i];
+            if !v.settable_in(phase) {
+                let msg = format!(
+                    "{} (value reference {vr}, causality {:?}, variability {:?}) cannot be set in state {}",
+                    v.name,
+                    v.causality,
+                    v.variability,
+                    self.core.state.name()
+                );
+                return self.fail(func, &msg);
+            }
+            let problem = match (&v.access, value(k)) {
+                (Access::Real(..), Value::Real(x)) if !x.is_finite() => {
+                    Some(format!("{x} is not finite"))
+                }
+                (Access::Real(..), Value::Real(x)) => match (v.min, v.max) {
+                    (Some(lo), _) if x < lo => Some(format!("{x} is below min {lo}")),
+                    (_, Some(hi)) if x > hi => Some(format!("{x} is above max {hi}")),
+                    _ => None,
+                },
+                (Access::Enumeration(t, ..), Value::Integer(n))
+                    if n < 1 || n as usize > t.items.len() =>
+                {
+                    Some(format!(
+                        "{n} is not an item of enumeration {} (1..{})",
+                        t.name,
+                        t.items.len()
+                    ))
+                }
+                (Access::Integer(..), Value::Integer(n)) => match (v.min, v.max) {
+                    (Some(lo), _) if (n as f64) < lo => Some(format!("{n} is below min {lo}")),
+                    (_, Some(hi)) if (n as f64) > hi => Some(format!("{n} is above max {hi}")),
+                    _ => None,
+                },
+                _ => None,
+            };
+            if let Some(p) = problem {
+                let msg = format!("{} (value reference {vr}): {p}", v.name);
+                return self.fail(func, &msg);
+            }
+        }
+        for (k, &vr) in vrs.iter().enumerate() {
+            let i = vr as usize;
+            let m = &mut self.core.model;
+            let r = match (&self.vars[i].access, value(k)) {
+                (Access::Real(_, s), Value::Real(x)) => s.apply(m, x),
+                (Access::Integer(_, s), Value::Integer(x))
+                | (Access::Enumeration(_, _, s), Value::Integer(x)) => s.apply(m, x),
+                (Access::Boolean(_, s), Value::Boolean(x)) => s.apply(m, x),
+                (Access::String(_, s), Value::String(x)) => s.apply(m, x.to_string()),
+                _ => Err("internal: type mismatch".to_string()),
+            };
+            if let Err(e) = r {
+                let msg = format!("{}: {e}", self.vars[i].name);
+                return self.fail(func, &msg);
+            }
+        }
+        if !vrs.is_empty() {
+            self.dirty = true;
+        }
+        Status::Ok
+    }
+
+    /// Set Real values; the hot path of every communication step.
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
+        if self.core.state == MachineState::StepComplete {
+            // Fast path: inputs only, checked one by one before any change.
+            let ok = vrs.iter().zip(values).all(|(&vr, x)| {
+                x.is_finite()
+                    && self.vars.get(vr as usize).is_some_and(|v| {
+                        v.causality == crate::model::Causality::Input
+                            && matches!(v.access, Access::Real(..))
+                            && v.min.is_none_or(|lo| *x >= lo)
+                            && v.max.is_none_or(|hi| *x <= hi)
+                    })
+            });
+            if ok {
+                for (&vr, &x) in vrs.iter().zip(values) {
+                    if let Access::Real(_, s) = &self.vars[vr as usize].access {
+                        let _ = s.apply(&mut self.core.model, x);
+                    }
+                }
+                return Status::Ok;
+            }
+        }
+        self.set("fmi2SetReal", Kind::Real, vrs, &|k| Value::Real(values[k]))
+    }
+
+    /// fmi2DoStep.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Status {
+        const F: &str = "fmi2DoStep";
+        if let Err(s) = self.check(Func::DoStep, F) {
+            return s;
+        }
+        if !(h.is_finite() && h > 0.0) {
+            return self.fail(
+                F,
+                &format!("communicationStepSize {h} must be finite and positive"),
+            );
+        }
+        if !t.is_finite() {
+            return self.fail(F, &format!("currentCommunicationPoint {t} is not finite"));
+        }
+        let now = self.core.time;
+        let tol = 1e-9 * now.abs().max(t.abs()).max(1.0) + 1e-6 * h;
+        if (t - now).abs() > tol {
+            let msg = format!(
+                "currentCommunicationPoint {t} does not continue the last communication point {now}"
+            );
+            return self.fail(F, &msg);
+        }
+        if let Some(stop) = self.core.stop_time {
+            if t + h > stop + 1e-9 * stop.abs().max(1.0) + 1e-6 * h {
+                return self.fail(F, &format!("step to {} goes beyond stopTime {stop}", t + h));
+            }
+        }
+        let max = M::info().max_communication_step;
+        if h > max {
+            self.core.state = MachineState::StepFailed;
+            self.core.last_successful_time = now;
+            let msg = format!(
+                "communicationStepSize {h} s exceeds the maximum of {max} s; retry with smaller steps"
+            );
+            return self.discard(F, &msg);
+        }
+        if self.dirty {
+            self.core.model.calculate();
+            self.dirty = false;
+        }
+        let mut log = HookLog {
+            name: &self.name,
+            sink: self.sink.as_mut(),
+            on: self.logging_on,
+            enabled: &self.enabled,
+        };
+        match self.core.model.do_step(t, h, &mut log) {
+            Ok(()) => {
+                self.core.time = t + h;
+                self.core.last_successful_time = t + h;
+                Status::Ok
+            }
+            Err(ModelError::Discard(m)) => {
+                self.core.state = MachineState::StepFailed;
+                self.core.last_successful_time = now;
+                self.discard(F, &m)
+            }
+            Err(ModelError::Error(m)) => self.fail(F, &m),
+        }
+    }
+
+    pub fn last_successful_time(&self) -> f64 {
+        self.core.last_successful_time
+    }
+
+    /// fmi2GetFMUstate: a copy of everything but the logger.
+    pub fn get_state(&mut self) -> Result<Snapshot<M>, Status> {
+        self.check(Func::GetFmuState, "fmi2GetFMUstate")?;
+        Ok(Snapshot::new(self.guid, self.core.clone()))
+    }
+
+    /// fmi2SetFMUstate.
+    pub fn set_state(&mut self, s: &Snapshot<M>) -> Status {
+        const F: &str = "fmi2SetFMUstate";
+        if let Err(st) = self.check(Func::SetFmuState, F) {
+            return st;
+        }
+        if !s.belongs_to(self.guid) {
+            return self.fail(F, "the FMU state was not created by this model");
+        }
+        self.core = s.core.clone();
+        self.preview = None;
+        self.dirty = true;
+        Status::Ok
+    }
+
+    /// fmi2SerializeFMUstate of a snapshot.
+    pub fn serialize(&mut self, s: &Snapshot<M>) -> Result<Vec<u8>, Status> {
+        self.check(Func::SerializeFmuState, "fmi2SerializeFMUstate")?;
+        if !s.belongs_to(self.guid) {
+            return Err(self.fail(
+                "fmi2SerializeFMUstate",
+                "the FMU state was not created by this model",
+            ));
+        }
+        snapshot::serialize(self.guid, &s.core).map_err(|e| self.fail("fmi2SerializeFMUstate", &e))
+    }
+
+    /// fmi2DeSerializeFMUstate: verify and decode a buffer.
+    pub fn deserialize(&mut self, bytes: &[u8]) -> Result<Snapshot<M>, Status> {
+        const F: &str = "fmi2DeSerializeFMUstate";
+        self.check(Func::DeSerializeFmuState, F)?;
+        match snapshot::deserialize::<M>(self.guid, bytes) {
+            Ok(core) => Ok(Snapshot::new(self.guid, core)),
+            Err(e) => Err(self.fail(F, &e)),
+        }
+    }
+}

@@ -1,0 +1,120 @@
+//! FMU states: in-process snapshots and their pointer-free serialized form.
+//!
+//! Serialized layout (all integers little-endian):
+//! ```text
+//! magic "KFMUSTAT" | format version u32 | GUID length u16 | GUID bytes |
+//! payload length u64 | payload (postcard encoding of the instance core) | SHA-256[0..8] of all before
+//! ```
+//! A buffer that is truncated, corrupted (checksum), of another format version or of another
+//! model (GUID) is refused before any byte of the payload is trusted.
+
+use crate::instance::Core;
+use crate::model::Model;
+use sha2::{Digest, Sha256};
+
+const MAGIC: &[u8; 8] = b"KFMUSTAT";
+/// Bump when the layout of `Core` or of a model's state changes incompatibly.
+pub const FORMAT_VERSION: u32 = 1;
+const TAG: u64 = 0x4b46_4d55_5354_4154; // "KFMUSTAT"
+
+/// An in-process FMU state (what an `fmi2FMUstate` pointer points to).
+pub struct Snapshot<M> {
+    tag: u64,
+    guid: &'static str,
+    pub(crate) core: Core<M>,
+}
+
+impl<M: Model> Snapshot<M> {
+    pub(crate) fn new(guid: &'static str, core: Core<M>) -> Self {
+        Snapshot {
+            tag: TAG,
+            guid,
+            core,
+        }
+    }
+
+    /// Was this snapshot made by an instance of the model with `guid`?
+    pub fn belongs_to(&self, guid: &str) -> bool {
+        self.tag == TAG && self.guid == guid
+    }
+
+    /// Mark as freed, so that a dangling use is detected as long as the memory is not reused.
+    pub(crate) fn invalidate(&mut self) {
+        self.tag = 0;
+    }
+}
+
+/// Encode `core` for the model with `guid`.
+pub fn serialize<M: Model>(guid: &str, core: &Core<M>) -> Result<Vec<u8>, String> {
+    let payload =
+        postcard::to_allocvec(core).map_err(|e| format!("cannot encode the state: {e}"))?;
+    let mut out = Vec::with_capacity(8 + 4 + 2 + guid.len() + 8 + payload.len() + 8);
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    out.extend_from_slice(&(guid.len() as u16).to_le_bytes());
+    out.extend_from_slice(guid.as_bytes());
+    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    out.extend_from_slice(&payload);
+    let sum = Sha256::digest(&out);
+    out.extend_from_slice(&sum[..8]);
+    Ok(out)
+}
+
+fn take<'a>(b: &mut &'a [u8], n: usize, what: &str) -> Result<&'a [u8], String> {
+    if b.len() < n {
+        return Err(format!("serialized FMU state is truncated (in the {what})"));
+    }
+    let (head, tail) = b.split_at(n);
+    *b = tail;
+    Ok(head)
+}
+
+/// Decode and verify a buffer produced by [`serialize`] for the model with `guid`.
+pub fn deserialize<M: Model>(guid: &str, bytes: &[u8]) -> Result<Core<M>, String> {
+    if bytes.is_empty() {
+        return Err("serialized FMU state is empty".into());
+    }
+    let mut b = bytes;
+    if take(&mut b, 8, "header")? != MAGIC {
+        return Err("not a serialized FMU state of this FMU family (bad magic)".into());
+    }
+    let version = u32::from_le_bytes(take(&mut b, 4, "header")?.try_into().unwrap_or([0; 4]));
+    if version != FORMAT_VERSION {
+        return Err(format!(
+            "serialized FMU state has format version {version}, this FMU reads version {FORMAT_VERSION}"
+        ));
+    }
+    let glen = u16::from_le_bytes(take(&mut b, 2, "header")?.try_into().unwrap_or([0; 2])) as usize;
+    let their_guid = take(&mut b, glen, "GUID")?;
+    let plen = u64::from_le_bytes(take(&mut b, 8, "header")?.try_into().unwrap_or([0; 8]));
+    if plen > b.len() as u64 {
+        return Err("serialized FMU state is truncated (in the payload)".into());
+    }
+    let payload = take(&mut b, plen as usize, "payload")?;
+    let sum = take(&mut b, 8, "checksum")?;
+    if !b.is_empty() {
+        return Err(format!(
+            "serialized FMU state has {} trailing bytes",
+            b.len()
+        ));
+    }
+    let body = &bytes[..bytes.len() - 8];
+    if Sha256::digest(body)[..8] != *sum {
+        return Err("serialized FMU state is corrupted (checksum mismatch)".into());
+    }
+    if their_guid != guid.as_bytes() {
+        return Err(format!(
+            "serialized FMU state belongs to another model (GUID {}), this is {guid}",
+            String::from_utf8_lossy(their_guid)
+        ));
+    }
+    let (core, rest): (Core<M>, &[u8]) = postcard::take_from_bytes(payload)
+        .map_err(|e| format!("serialized FMU state cannot be decoded: {e}"))?;
+    if !rest.is_empty() {
+        return Err("serialized FMU state payload has trailing bytes".into());
+    }
+    if !core.time.is_finite() || !core.start_time.is_finite() {
+        return Err("serialized FMU state holds a non-finite time".into());
+    }
+    Ok(core)
+}
