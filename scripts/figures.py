@@ -1,0 +1,201 @@
+#!/usr/bin/env python3
+"""Figures of the reproduction (paper Figs. 15-21 and 23-27) from results/runs/*.npz.
+
+Writes PNG files under results/figures/ (matplotlib Agg backend). Run scripts/scenarios.py first.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import fmuio  # noqa: E402
+
+RESULTS = fmuio.REPO / "results"
+BAND_MM = 6.0  # the paper's +-6 mm bound (Figs. 16, 19)
+
+TITLES = {
+    "fixed": "fixed gain",
+    "mit_differential": "differential MIT rule",
+    "sign_sign_differential": "differential sign-sign",
+    "mit": "MIT rule (single state)",
+    "sign_sign": "sign-sign (single state)",
+}
+
+
+def load(runs, label):
+    p = runs / f"{label}.npz"
+    if not p.is_file():
+        return None
+    with np.load(p) as d:
+        return {k: d[k] for k in d.files}
+
+
+def theory(metrics_rows, scenario, law):
+    for r in metrics_rows:
+        if r.get("scenario") == scenario and r.get("law") == law:
+            return r.get("z_ff_pos_theory"), r.get("z_ff_neg_theory")
+    return None, None
+
+
+def save(fig, path):
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    print(f"wrote {path}")
+
+
+def fig_reference(d, path, t_max=80.0):
+    m = d["time"] <= t_max
+    fig, ax = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
+    ax[0].plot(d["time"][m], 1e3 * d["x_ref"][m], label="x_ref")
+    ax[0].plot(d["time"][m], 1e3 * d["x"][m], "--", lw=1, label="x (plant)")
+    ax[0].set_ylabel("position [mm]")
+    ax[0].legend(loc="upper right")
+    ax[0].set_title("(a) position reference")
+    ax[1].plot(d["time"][m], 1e3 * d["v_ref"][m], label="v_ref")
+    ax[1].plot(d["time"][m], 1e3 * d["v"][m], "--", lw=1, label="v (plant)")
+    ax[1].set_ylabel("velocity [mm/s]")
+    ax[1].set_xlabel("time [s]")
+    ax[1].legend(loc="upper right")
+    ax[1].set_title("(b) velocity reference")
+    for a in ax:
+        a.grid(alpha=0.3)
+    save(fig, path)
+
+
+def fig_error(d, path, title, band=BAND_MM):
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ax.plot(d["time"], 1e3 * d["e_pos"], lw=0.6)
+    ax.axhline(band, color="k", ls="--", lw=1, label=f"±{band:g} mm")
+    ax.axhline(-band, color="k", ls="--", lw=1)
+    e_late = 1e3 * np.abs(d["e_pos"][d["time"] >= 0.5 * d["time"][-1]])
+    lim = max(3 * band, 1.3 * float(e_late.max()) if e_late.size else band)
+    ax.set_ylim(-lim, lim)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("position error x_ref − x [mm]")
+    ax.set_title(title + " (early transient clipped)")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper right")
+    save(fig, path)
+
+
+def fig_states(d, path, title, zp_th, zn_th):
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ax.plot(d["time"], d["z_ff_pos"], label="z_ff+ (out-stroke)")
+    ax.plot(d["time"], d["z_ff_neg"], label="z_ff− (in-stroke)")
+    if zp_th:
+        ax.axhline(zp_th, color="C0", ls="--", lw=1, label=f"A/Q_max = {zp_th:.2f}")
+    if zn_th:
+        ax.axhline(zn_th, color="C1", ls="--", lw=1, label=f"A_a/Q_max = {zn_th:.2f}")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("feedforward gain [s/m]")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower right")
+    save(fig, path)
+
+
+def fig_u(d, path, title, t0=800.0, t1=880.0):
+    m = (d["time"] >= t0) & (d["time"] <= t1)
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ax.plot(d["time"][m], d["u_ff"][m], label="u_ff (feedforward)")
+    ax.plot(d["time"][m], d["u_fb"][m], label="u_fb (feedback)")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("control signal [-]")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper right")
+    save(fig, path)
+
+
+def fig_compare(fixed, adaptive, path, title, t0=790.0, t1=830.0, band=BAND_MM):
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for d, lab in ((fixed, "fixed gain"), (adaptive, "differential MIT rule")):
+        m = (d["time"] >= t0) & (d["time"] <= t1)
+        ax.plot(d["time"][m], 1e3 * d["e_pos"][m], label=lab)
+    ax.axhline(band, color="k", ls="--", lw=1)
+    ax.axhline(-band, color="k", ls="--", lw=1)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("position error [mm]")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper right")
+    save(fig, path)
+
+
+def fig_robustness(runs, path):
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for lab, style in (("nominal_mit_differential", "-"), ("nominal_mit_differential_jacobi_1ms", "--"),
+                       ("nominal_mit_differential_gs_10ms", ":")):
+        d = load(runs, lab)
+        if d is None:
+            continue
+        m = (d["time"] >= 800) & (d["time"] <= 840)
+        ax.plot(d["time"][m], 1e3 * d["e_pos"][m], style, label=lab.replace("nominal_mit_differential", "MIT GS 1 ms")
+                .replace("MIT GS 1 ms_jacobi_1ms", "MIT Jacobi 1 ms").replace("MIT GS 1 ms_gs_10ms", "MIT GS 10 ms"))
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("position error [mm]")
+    ax.set_title("Coupling scheme and communication step (nominal, differential MIT)")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper right")
+    save(fig, path)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--results", type=Path, default=RESULTS)
+    a = ap.parse_args(argv)
+    runs = a.results / "runs"
+    out = a.results / "figures"
+    out.mkdir(parents=True, exist_ok=True)
+    mpath = a.results / "metrics.json"
+    rows = json.loads(mpath.read_text()) if mpath.is_file() else []
+    made = 0
+    nom = load(runs, "nominal_mit_differential")
+    if nom is not None:
+        fig_reference(nom, out / "fig15_references.png")
+        fig_u(nom, out / "fig18_uff_ufb_nominal_mit.png", "Feedforward vs feedback, nominal, differential MIT")
+        made += 2
+    for scen, figs in (
+        ("nominal", {"mit_differential": (16, 17), "sign_sign_differential": (19, 20),
+                     "mit": (None, None), "sign_sign": (None, None)}),
+        ("lab", {"mit_differential": (23, 24), "sign_sign_differential": (25, 26),
+                 "mit": (None, None), "sign_sign": (None, None)}),
+    ):
+        for law, (fe, fz) in figs.items():
+            d = load(runs, f"{scen}_{law}")
+            if d is None:
+                continue
+            tag = f"fig{fe}_" if fe else ""
+            fig_error(d, out / f"{tag}error_{scen}_{law}.png", f"Position error, {scen}, {TITLES[law]}")
+            zp, zn = theory(rows, scen, law)
+            tag = f"fig{fz}_" if fz else ""
+            fig_states(d, out / f"{tag}states_{scen}_{law}.png", f"Feedforward states, {scen}, {TITLES[law]}", zp, zn)
+            made += 2
+        fixed = load(runs, f"{scen}_fixed")
+        adap = load(runs, f"{scen}_mit_differential")
+        if fixed is not None and adap is not None:
+            num = 21 if scen == "nominal" else 27
+            fig_compare(fixed, adap, out / f"fig{num}_fixed_vs_mit_{scen}.png",
+                        f"Fixed vs adaptive position error around t = 800 s, {scen}")
+            fig_error(fixed, out / f"error_{scen}_fixed.png", f"Position error, {scen}, fixed gain")
+            made += 2
+    if load(runs, "nominal_mit_differential_jacobi_1ms") is not None:
+        fig_robustness(runs, out / "robustness_mit.png")
+        made += 1
+    print(f"{made} figures in {out}")
+    return 0 if made else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

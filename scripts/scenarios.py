@@ -1,0 +1,246 @@
+#!/usr/bin/env python3
+"""Scenarios of the paper reproduction, run in parallel, with the tables and the robustness check.
+
+Scenarios (plant spec §6-7), each run with the laws fixed, mit_differential,
+sign_sign_differential and, for comparison, the single-state mit and sign_sign (1000 s each):
+* ``nominal``: plant defaults, controller defaults.
+* ``lab``: plant K_out = 0.88, K_in = 1.20, plant deadband +0.23/-0.29; controller deadband
+  compensation on with +0.21/-0.31 (paper Table 4).
+
+Robustness (nominal, fixed and mit_differential): Gauss-Seidel vs Jacobi at 1 ms and 1 ms vs
+10 ms (Gauss-Seidel); relative differences of the RMS error.
+
+Outputs under results/: metrics.csv, metrics.json, metrics.md, robustness.{csv,json,md},
+runs/<scenario>_<law>.csv (10 ms decimated records) and runs/*.npz (for the figures).
+
+    python scripts/scenarios.py                   # everything, 2 worker processes
+    python scripts/scenarios.py --t-end 200 --only nominal
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import multiprocessing as mp
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import cosim  # noqa: E402
+import fmuio  # noqa: E402
+import metrics as _metrics  # noqa: E402
+
+RESULTS = fmuio.REPO / "results"
+LAWS = ["fixed", "mit_differential", "sign_sign_differential", "mit", "sign_sign"]
+LAW_VALUE = {name: v for v, name in _metrics.LAW_NAMES.items()}
+
+# Candidate FMU names of the plant deadband parameters (the first one present in the plant's
+# modelDescription.xml is used); all other names are fixed by the interface.
+PLANT_DB_POS = ["u_db_pos_pl", "u_db_pos", "u_pl_pos", "u_deadband_pos"]
+PLANT_DB_NEG = ["u_db_neg_pl", "u_db_neg", "u_pl_neg", "u_deadband_neg"]
+
+SCENARIOS = {
+    "nominal": {"ctrl": {}, "plant": {}},
+    "lab": {
+        "ctrl": {"deadband_compensation": "true", "u_db_pos": "0.21", "u_db_neg": "-0.31"},
+        "plant": {"K_out": "0.88", "K_in": "1.20", PLANT_DB_POS[0]: "0.23", PLANT_DB_NEG[0]: "-0.29"},
+    },
+}
+
+
+def resolve_plant_names(params: dict, plant_fmu=None) -> dict:
+    """Map the candidate deadband names onto the ones the plant FMU really declares."""
+    from fmpy.model_description import read_model_description
+
+    md = read_model_description(str(plant_fmu or fmuio.PLANT_FMU))
+    names = {v.name for v in md.modelVariables}
+    out = {}
+    for k, v in params.items():
+        for cands in (PLANT_DB_POS, PLANT_DB_NEG):
+            if k in cands:
+                found = [c for c in cands if c in names]
+                if not found:
+                    raise KeyError(f"plant FMU declares none of {cands}")
+                k = found[0]
+        out[k] = v
+    return out
+
+
+def job(spec):
+    """Run one closed-loop case (in a worker process); save the records, return the metrics."""
+    res = cosim.run_closed_loop(
+        spec["ctrl"], spec["plant"], t_end=spec["t_end"], h=spec["h"], scheme=spec["scheme"],
+        progress=True, label=spec["label"],
+    )
+    m = _metrics.compute(res, window=spec["window"])
+    m["scenario"] = spec["scenario"]
+    m["case"] = spec["label"]
+    out = Path(spec["out_dir"])
+    if spec.get("save", True):
+        res.write_csv(out / "runs" / f"{spec['label']}.csv", dt=0.01)
+        cols = res.decimated(0.01)
+        np.savez_compressed(out / "runs" / f"{spec['label']}.npz", **cols)
+    return m
+
+
+def make_spec(scenario, law, t_end, h=1e-3, scheme="gauss-seidel", label=None, out_dir=RESULTS,
+              window=(800.0, 1000.0), save=True):
+    sc = SCENARIOS[scenario]
+    ctrl = dict(sc["ctrl"])
+    ctrl["law"] = str(LAW_VALUE[law])
+    return {
+        "scenario": scenario,
+        "law": law,
+        "ctrl": ctrl,
+        "plant": resolve_plant_names(sc["plant"]),
+        "t_end": t_end,
+        "h": h,
+        "scheme": scheme,
+        "label": label or f"{scenario}_{law}",
+        "out_dir": str(out_dir),
+        "window": window,
+        "save": save,
+    }
+
+
+def run_jobs(specs, workers):
+    if workers <= 1:
+        return [job(s) for s in specs]
+    ctx = mp.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as ex:
+        return list(ex.map(job, specs))
+
+
+# ---- tables -------------------------------------------------------------------------------
+COLUMNS = [
+    ("scenario", "scenario", "{}"),
+    ("law", "law", "{}"),
+    ("rms_e_mm", "RMS e 800-1000 s [mm]", "{:.3f}"),
+    ("max_abs_e_mm", "max abs e 800-1000 s [mm]", "{:.2f}"),
+    ("rms_reduction_pct", "RMS vs fixed [%]", "{:+.1f}"),
+    ("z_ff_pos_final", "z+ final [s/m]", "{:.3f}"),
+    ("z_ff_pos_diff_pct", "z+ vs A/Qmax [%]", "{:+.2f}"),
+    ("z_ff_neg_final", "z- final [s/m]", "{:.3f}"),
+    ("z_ff_neg_diff_pct", "z- vs Aa/Qmax [%]", "{:+.2f}"),
+    ("t_band_z_pos_s", "z+ 2% band [s]", "{:.0f}"),
+    ("t_band_z_neg_s", "z- 2% band [s]", "{:.0f}"),
+    ("z_ratio_neg_pos", "z-/z+ (phi 0.556)", "{:.3f}"),
+    ("ff_share_pct", "ff share [%]", "{:.1f}"),
+    ("max_abs_e_first100s_mm", "max abs e 0-100 s [mm]", "{:.1f}"),
+    ("min_p_A_bar", "min p_A [bar]", "{:.1f}"),
+    ("min_p_B_bar", "min p_B [bar]", "{:.1f}"),
+    ("wall_time_s", "wall [s]", "{:.1f}"),
+]
+
+
+def _fmt(fmt, v):
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return "–"
+    try:
+        return fmt.format(v)
+    except (ValueError, TypeError):
+        return str(v)
+
+
+def markdown_table(rows, columns=COLUMNS):
+    head = "| " + " | ".join(c[1] for c in columns) + " |"
+    sep = "|" + "|".join("---" for _ in columns) + "|"
+    lines = [head, sep]
+    for r in rows:
+        lines.append("| " + " | ".join(_fmt(c[2], r.get(c[0])) for c in columns) + " |")
+    return "\n".join(lines)
+
+
+def write_rows(rows, stem, columns=COLUMNS, out_dir=RESULTS):
+    out_dir.mkdir(parents=True, exist_ok=True)
+    keys = sorted({k for r in rows for k in r})
+    with open(out_dir / f"{stem}.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: r.get(k) for k in keys})
+    (out_dir / f"{stem}.json").write_text(json.dumps(rows, indent=2, default=float))
+    md = markdown_table(rows, columns)
+    (out_dir / f"{stem}.md").write_text(md + "\n")
+    return md
+
+
+ROBUST_COLUMNS = [
+    ("law", "law", "{}"),
+    ("case", "case", "{}"),
+    ("scheme", "scheme", "{}"),
+    ("h_s", "h [s]", "{:g}"),
+    ("rms_e_mm", "RMS e [mm]", "{:.4f}"),
+    ("rms_e_ctrl_mm", "RMS ctrl e [mm]", "{:.4f}"),
+    ("rel_diff_pct", "diff vs GS 1 ms [%]", "{:+.2f}"),
+    ("z_ff_pos_final", "z+ final", "{:.3f}"),
+    ("z_ff_neg_final", "z- final", "{:.3f}"),
+    ("wall_time_s", "wall [s]", "{:.1f}"),
+]
+
+
+def robustness_rows(base_rows, extra_rows, limit_pct=5.0):
+    base = {r["law"]: r for r in base_rows if r["scenario"] == "nominal"}
+    rows = []
+    for law in ("fixed", "mit_differential"):
+        b = base.get(law)
+        if b is None:
+            continue
+        rows.append(dict(b, rel_diff_pct=0.0, case=f"nominal_{law}"))
+        for r in extra_rows:
+            if r["law"] == law:
+                d = 100.0 * (r["rms_e_mm"] - b["rms_e_mm"]) / b["rms_e_mm"]
+                rows.append(dict(r, rel_diff_pct=d, within_limit=abs(d) < limit_pct))
+    return rows
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--t-end", type=float, default=1000.0)
+    ap.add_argument("--h", type=float, default=1e-3)
+    ap.add_argument("--only", choices=sorted(SCENARIOS), nargs="*", help="scenarios to run (default all)")
+    ap.add_argument("--laws", choices=LAWS, nargs="*", help="laws to run (default all five)")
+    ap.add_argument("--no-robustness", action="store_true")
+    ap.add_argument("--workers", type=int, default=fmuio.env_cpu_count())
+    ap.add_argument("--out", type=Path, default=RESULTS)
+    a = ap.parse_args(argv)
+    window = (0.8 * a.t_end, a.t_end) if a.t_end < 1000.0 else (800.0, 1000.0)
+    scen = a.only or list(SCENARIOS)
+    laws = a.laws or LAWS
+    specs = [make_spec(s, law, a.t_end, a.h, out_dir=a.out, window=window) for s in scen for law in laws]
+    rob_specs = []
+    if not a.no_robustness and "nominal" in scen:
+        for law in ("fixed", "mit_differential"):
+            if law in laws:
+                rob_specs.append(make_spec("nominal", law, a.t_end, a.h, scheme="jacobi",
+                                           label=f"nominal_{law}_jacobi_1ms", out_dir=a.out, window=window))
+                rob_specs.append(make_spec("nominal", law, a.t_end, 10 * a.h,
+                                           label=f"nominal_{law}_gs_10ms", out_dir=a.out, window=window))
+    (a.out / "runs").mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    all_rows = run_jobs(specs + rob_specs, a.workers)
+    wall = time.perf_counter() - t0
+    rows = _metrics.add_reduction(all_rows[: len(specs)])
+    md = write_rows(rows, "metrics", out_dir=a.out)
+    print(f"\n## Closed-loop metrics ({a.t_end:g} s per run, h = {a.h:g} s, window {window[0]:g}-{window[1]:g} s)\n")
+    print(md)
+    status = 0
+    if rob_specs:
+        rr = robustness_rows(rows, all_rows[len(specs):])
+        md = write_rows(rr, "robustness", ROBUST_COLUMNS, out_dir=a.out)
+        print("\n## Robustness: coupling scheme and communication step (nominal)\n")
+        print(md)
+        worst = max((abs(r["rel_diff_pct"]) for r in rr), default=0.0)
+        print(f"\nlargest relative RMS difference: {worst:.2f} % (spec expects < 5 %)")
+    print(f"\n{len(specs) + len(rob_specs)} runs in {wall:.1f} s wall with {a.workers} workers")
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())

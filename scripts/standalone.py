@@ -1,0 +1,98 @@
+#!/usr/bin/env python3
+"""Standalone checks of each FMU with fmpy: validate_fmu, then simulate_fmu with an input signal.
+
+* ``fmpy.validate_fmu`` on both FMUs: every problem is printed; exit status 1 if there is any.
+* Controller alone: input x(t) (a structured numpy array) that lags the reference by a constant
+  offset, 40 s at 1 ms; the outputs are written to results/standalone_controller.csv.
+* Plant alone: input u(t) = 0 / -0.5 / 0 / +0.5 / 0 (30 s at 10 ms); the mean speeds of the two
+  motion phases and their ratio are printed; results/standalone_plant.csv.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+from fmpy import simulate_fmu, validate_fmu
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import fmuio  # noqa: E402
+
+RESULTS = fmuio.REPO / "results"
+
+
+def validate(paths):
+    bad = 0
+    for p in paths:
+        problems = validate_fmu(str(p))
+        print(f"validate_fmu {p.name}: {len(problems)} problem(s)")
+        for q in problems:
+            print(f"  - {q}")
+        bad += len(problems)
+    return bad
+
+
+def write_csv(res, path):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    names = res.dtype.names
+    data = np.column_stack([res[n].astype(float) for n in names])
+    np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt="%.9g")
+    print(f"wrote {path}")
+
+
+def controller_run(fmu=fmuio.CTRL_FMU, t_end=40.0):
+    t = np.arange(0.0, t_end + 1e-9, 0.01)
+    # x(t): hold at 0.52 m then retract at 0.03 m/s starting 0.3 s late (it stops at 0.06 m).
+    x = np.clip(0.52 - 0.03 * np.maximum(t - 2.3, 0.0), 0.06, 0.52)
+    sig = np.array(list(zip(t, x)), dtype=[("time", np.float64), ("x", np.float64)])
+    out = ["u", "x_ref", "v_ref", "e", "u_ff", "u_fb", "z_ff_pos", "z_ff_neg"]
+    res = simulate_fmu(str(fmu), start_time=0.0, stop_time=t_end, output_interval=1e-3, input=sig, output=out)
+    print(f"controller alone: {len(res)} samples, u in [{res['u'].min():.4f}, {res['u'].max():.4f}], "
+          f"|e| max {1e3 * np.abs(res['e']).max():.2f} mm, z_ff_neg final {res['z_ff_neg'][-1]:.4f} s/m")
+    if not np.all(np.isfinite(res["u"])):
+        raise RuntimeError("controller output u is not finite")
+    return res
+
+
+def plant_run(fmu=fmuio.PLANT_FMU, t_end=30.0):
+    seg = [(0.0, 0.0), (2.0, -0.5), (12.0, 0.0), (15.0, 0.5), (25.0, 0.0)]
+    rows = []
+    for k, (t0, u) in enumerate(seg):
+        if k > 0:
+            rows.append((t0, seg[k - 1][1]))  # step at t0: value before, then after
+        rows.append((t0, u))
+    rows.append((t_end, seg[-1][1]))
+    sig = np.array(rows, dtype=[("time", np.float64), ("u", np.float64)])
+    out = ["x", "v", "p_A", "p_B", "p_A1", "p_B1", "u_s", "Q_in"]
+    res = simulate_fmu(str(fmu), start_time=0.0, stop_time=t_end, output_interval=0.01, input=sig, output=out)
+    t, x = res["time"], res["x"]
+
+    def speed(a, b):
+        m = (t >= a) & (t <= b)
+        return (x[m][-1] - x[m][0]) / (t[m][-1] - t[m][0])
+
+    v_in, v_out = speed(6.0, 12.0), speed(19.0, 25.0)
+    print(f"plant alone: x {x[0]:.4f} -> {x[-1]:.4f} m; speed u=-0.5: {1e3 * v_in:.3f} mm/s, u=+0.5: "
+          f"{1e3 * v_out:.3f} mm/s, ratio {abs(v_in / v_out):.4f} (A/A_a = 1.8); "
+          f"p_A in [{res['p_A'].min() / 1e5:.1f}, {res['p_A'].max() / 1e5:.1f}] bar, "
+          f"p_B in [{res['p_B'].min() / 1e5:.1f}, {res['p_B'].max() / 1e5:.1f}] bar")
+    return res
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--out", type=Path, default=RESULTS)
+    a = ap.parse_args(argv)
+    bad = validate([fmuio.CTRL_FMU, fmuio.PLANT_FMU])
+    write_csv(controller_run(), a.out / "standalone_controller.csv")
+    write_csv(plant_run(), a.out / "standalone_plant.csv")
+    if bad:
+        print(f"FAILED: {bad} validation problem(s)")
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
