@@ -9,6 +9,7 @@ pub mod describe;
 pub mod instance;
 pub mod logging;
 pub mod model;
+pub mod package;
 pub mod snapshot;
 pub mod state;
 

@@ -1,0 +1,376 @@
+//! The FMI layer on a toy model, through the safe `Instance` API and the derived description.
+
+use fmi::instance::{Got, Kind, Status, Value};
+use fmi::{EnumType, Instance, Log, Model, ModelError, ModelInfo, Var};
+use serde::{Deserialize, Serialize};
+use std::sync::{Arc, Mutex};
+
+static MODE: EnumType = EnumType {
+    name: "Mode",
+    description: "Toy mode",
+    items: &[("slow", "Half speed"), ("fast", "Full speed")],
+};
+
+#[derive(Clone, Serialize, Deserialize)]
+struct Toy {
+    u: f64,
+    y: f64,
+    k: f64,
+    g: f64,
+    two_k: f64,
+    mode: i32,
+    on: bool,
+    n: i32,
+    label: String,
+}
+
+impl Default for Toy {
+    fn default() -> Self {
+        Toy {
+            u: 0.0,
+            y: 0.0,
+            k: 2.0,
+            g: 1.0,
+            two_k: 0.0,
+            mode: 2,
+            on: true,
+            n: 3,
+            label: "a%b#c".into(),
+        }
+    }
+}
+
+impl Model for Toy {
+    fn info() -> ModelInfo {
+        ModelInfo {
+            model_name: "Toy",
+            model_identifier: "Toy",
+            description: "Integrator y' = k*g*u",
+            author: "tests",
+            version: "1",
+            default_experiment: (0.0, 10.0, 1e-6, 0.01),
+            max_communication_step: 1.0,
+        }
+    }
+    fn units() -> fmi::Units {
+        vec![fmi::md::Unit::si("m", [0, 1, 0, 0, 0, 0, 0, 0]).display("mm", 1e3, 0.0)]
+    }
+    fn variables() -> Vec<Var<Self>> {
+        type V = Var<Toy>;
+        vec![
+            V::real("u", "input", |m| m.u, |m, v| m.u = v)
+                .input()
+                .min(-10.0)
+                .max(10.0),
+            V::real("y", "output", |m| m.y, |m, v| m.y = v)
+                .output()
+                .unit("m")
+                .display_unit("mm")
+                .depends_on(&[]),
+            V::real("k", "fixed gain", |m| m.k, |m, v| m.k = v)
+                .parameter()
+                .min(0.0),
+            V::real("g", "tunable gain", |m| m.g, |m, v| m.g = v)
+                .parameter()
+                .tunable(),
+            V::real("two_k", "2k", |m| m.two_k, |m, v| m.two_k = v).calculated_parameter(),
+            V::enumeration("mode", "speed", &MODE, |m| m.mode, |m, v| m.mode = v).parameter(),
+            V::boolean("on", "switch", |m| m.on, |m, v| m.on = v).parameter(),
+            V::integer("n", "count", |m| m.n, |m, v| m.n = v)
+                .parameter()
+                .min(0.0)
+                .max(10.0),
+            V::string("label", "text", |m| m.label.clone(), |m, v| m.label = v).parameter(),
+        ]
+    }
+    fn calculate(&mut self) {
+        self.two_k = 2.0 * self.k;
+    }
+    fn initialize(&mut self, _t0: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
+        if self.k > 100.0 {
+            return Err(ModelError::Error("parameter k must be at most 100".into()));
+        }
+        self.y = 0.0;
+        Ok(())
+    }
+    fn do_step(&mut self, _t: f64, h: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
+        if self.u > 9.0 {
+            return Err(ModelError::Discard("u too large for this toy".into()));
+        }
+        let speed = if self.mode == 1 { 0.5 } else { 1.0 };
+        self.y += h * self.k * self.g * self.u * speed;
+        Ok(())
+    }
+}
+
+type Msgs = Arc<Mutex<Vec<(Status, String, String)>>>;
+
+fn toy() -> (Instance<Toy>, Msgs) {
+    let msgs: Msgs = Arc::default();
+    let m2 = msgs.clone();
+    let sink = move |_name: &str, s: Status, cat: &str, msg: &str| {
+        m2.lock()
+            .unwrap()
+            .push((s, cat.to_string(), msg.to_string()))
+    };
+    let guid: &'static str = Box::leak(fmi::guid::<Toy>().unwrap().into_boxed_str());
+    (Instance::new("toy", guid, false, Box::new(sink)), msgs)
+}
+
+fn real(inst: &mut Instance<Toy>, vr: u32) -> f64 {
+    let mut v = [f64::NAN];
+    assert_eq!(inst.get_real(&[vr], &mut v), Status::Ok);
+    v[0]
+}
+
+fn ready() -> (Instance<Toy>, Msgs) {
+    let (mut i, m) = toy();
+    assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    (i, m)
+}
+
+#[test]
+fn full_sequence_integrates_and_calculates() {
+    let (mut i, _) = toy();
+    assert_eq!(i.setup_experiment(Some(1e-6), 0.0, Some(10.0)), Status::Ok);
+    assert_eq!(i.set_real(&[2], &[3.0]), Status::Ok); // k before init
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    // calculated parameter valid in initialization mode
+    assert_eq!(real(&mut i, 4), 6.0);
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    assert_eq!(i.set_real(&[0], &[1.0]), Status::Ok);
+    for k in 0..10 {
+        assert_eq!(i.do_step(k as f64 * 0.1, 0.1), Status::Ok);
+    }
+    assert!((real(&mut i, 1) - 3.0).abs() < 1e-12);
+    assert_eq!(i.terminate(), Status::Ok);
+}
+
+#[test]
+fn wrong_state_calls_fail_and_name_function_and_state() {
+    let (mut i, msgs) = toy();
+    assert_eq!(i.do_step(0.0, 0.1), Status::Error);
+    let m = msgs.lock().unwrap().last().cloned().unwrap();
+    assert_eq!(m.0, Status::Error);
+    assert!(
+        m.2.contains("fmi2DoStep") && m.2.contains("instantiated"),
+        "{}",
+        m.2
+    );
+    assert_eq!(i.state().name(), "error");
+    assert_eq!(i.reset(), Status::Ok);
+    assert_eq!(i.state().name(), "instantiated");
+    let mut v = [0.0];
+    assert_eq!(
+        i.get_real(&[0], &mut v),
+        Status::Error,
+        "Get not allowed in instantiated"
+    );
+}
+
+#[test]
+fn set_rules_follow_causality_and_variability() {
+    let (mut i, msgs) = ready();
+    assert_eq!(
+        i.set_real(&[3], &[5.0]),
+        Status::Ok,
+        "tunable parameter in step mode"
+    );
+    let (mut i2, _) = ready();
+    assert_eq!(
+        i2.set_real(&[2], &[5.0]),
+        Status::Error,
+        "fixed parameter after init"
+    );
+    assert_eq!(real(&mut i2, 2), 2.0, "value unchanged");
+    let (mut i3, _) = ready();
+    assert_eq!(i3.set_real(&[1], &[5.0]), Status::Error, "output");
+    let (mut i4, _) = ready();
+    assert_eq!(i4.set_real(&[0], &[f64::NAN]), Status::Error);
+    assert_eq!(real(&mut i4, 0), 0.0);
+    let (mut i5, _) = ready();
+    assert_eq!(i5.set_real(&[0], &[11.0]), Status::Error, "above max");
+    let (mut i6, _) = ready();
+    assert_eq!(i6.set_real(&[99], &[1.0]), Status::Error, "unknown vr");
+    let (mut i7, _) = ready();
+    assert_eq!(
+        i7.set_real(&[5], &[1.0]),
+        Status::Error,
+        "Real set on an Enumeration"
+    );
+    let _ = msgs;
+}
+
+#[test]
+fn enumeration_range_is_checked() {
+    let (mut i, _) = toy();
+    assert_eq!(
+        i.set("fmi2SetInteger", Kind::Integer, &[5], &|_| Value::Integer(
+            3
+        )),
+        Status::Error
+    );
+    let (mut i, _) = toy();
+    assert_eq!(
+        i.set("fmi2SetInteger", Kind::Integer, &[5], &|_| Value::Integer(
+            1
+        )),
+        Status::Ok
+    );
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    let mut got = 0;
+    assert_eq!(
+        i.get(
+            "fmi2GetInteger",
+            Kind::Integer,
+            &[5],
+            &mut |_, g| if let Got::Integer(x) = g {
+                got = x
+            }
+        ),
+        Status::Ok
+    );
+    assert_eq!(got, 1);
+}
+
+#[test]
+fn invalid_parameter_fails_exit_initialization_with_its_name() {
+    let (mut i, msgs) = toy();
+    assert_eq!(i.set_real(&[2], &[1000.0]), Status::Ok);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(i.exit_initialization_mode(), Status::Error);
+    assert!(msgs
+        .lock()
+        .unwrap()
+        .iter()
+        .any(|m| m.2.contains("parameter k")));
+}
+
+#[test]
+fn do_step_checks_time_and_step() {
+    for (t, h) in [
+        (0.0, 0.0),
+        (0.0, -1.0),
+        (0.0, f64::NAN),
+        (0.0, f64::INFINITY),
+        (0.5, 0.1),
+        (f64::NAN, 0.1),
+    ] {
+        let (mut i, msgs) = ready();
+        assert_eq!(i.do_step(t, h), Status::Error, "t={t} h={h}");
+        assert!(msgs
+            .lock()
+            .unwrap()
+            .last()
+            .unwrap()
+            .2
+            .contains("fmi2DoStep"));
+    }
+    let (mut i, msgs) = ready();
+    assert_eq!(i.do_step(0.0, 2.0), Status::Discard, "above max step");
+    assert!(msgs
+        .lock()
+        .unwrap()
+        .last()
+        .unwrap()
+        .2
+        .contains("exceeds the maximum"));
+    assert_eq!(i.last_successful_time(), 0.0);
+    assert_eq!(i.state().name(), "stepFailed");
+}
+
+#[test]
+fn model_discard_leaves_state_and_reports_last_successful_time() {
+    let (mut i, _) = ready();
+    assert_eq!(i.set_real(&[0], &[1.0]), Status::Ok);
+    assert_eq!(i.do_step(0.0, 0.5), Status::Ok);
+    assert_eq!(i.set_real(&[0], &[9.5]), Status::Ok);
+    assert_eq!(i.do_step(0.5, 0.5), Status::Discard);
+    assert_eq!(i.last_successful_time(), 0.5);
+    assert_eq!(real(&mut i, 1), 1.0);
+}
+
+#[test]
+fn state_replay_and_serialization_are_bitwise() {
+    let (mut i, _) = ready();
+    assert_eq!(i.set_real(&[0], &[0.3]), Status::Ok);
+    assert_eq!(i.do_step(0.0, 0.1), Status::Ok);
+    let snap = i.get_state().unwrap();
+    let bytes = i.serialize(&snap).unwrap();
+    for k in 1..5 {
+        assert_eq!(i.do_step(k as f64 * 0.1, 0.1), Status::Ok);
+    }
+    let y1 = real(&mut i, 1);
+    assert_eq!(i.set_state(&snap), Status::Ok);
+    for k in 1..5 {
+        assert_eq!(i.do_step(k as f64 * 0.1, 0.1), Status::Ok);
+    }
+    assert_eq!(real(&mut i, 1).to_bits(), y1.to_bits());
+    // a fresh instance restores the serialized state
+    let (mut j, _) = toy();
+    let s2 = j.deserialize(&bytes).unwrap();
+    assert_eq!(j.set_state(&s2), Status::Ok);
+    for k in 1..5 {
+        assert_eq!(j.do_step(k as f64 * 0.1, 0.1), Status::Ok);
+    }
+    assert_eq!(real(&mut j, 1).to_bits(), y1.to_bits());
+    // corrupted, truncated, empty buffers are refused
+    let (mut k, _) = toy();
+    assert!(k.deserialize(&[]).is_err());
+    let (mut k, _) = toy();
+    assert!(k.deserialize(&bytes[..bytes.len() - 1]).is_err());
+    for pos in [0, 9, 20, bytes.len() / 2, bytes.len() - 3] {
+        let mut b = bytes.clone();
+        b[pos] ^= 0x40;
+        let (mut k, _) = toy();
+        assert!(k.deserialize(&b).is_err(), "flip at {pos}");
+    }
+}
+
+#[test]
+fn description_roundtrips_and_is_deterministic() {
+    let (xml, guid) = fmi::describe::<Toy>().unwrap();
+    let (xml2, guid2) = fmi::describe::<Toy>().unwrap();
+    assert_eq!(xml, xml2);
+    assert_eq!(guid, guid2);
+    let md = fmi::md::read(&xml).unwrap();
+    assert_eq!(md, fmi::model_description::<Toy>(&guid).unwrap());
+    assert_eq!(fmi::md::write(&md).unwrap(), xml);
+    assert_eq!(md.guid, guid);
+    // start values come from Default; calculated parameter has none
+    let y = md.variable("k").unwrap();
+    assert!(matches!(&y.kind, fmi::md::VariableKind::Real(r) if r.start == Some(2.0)));
+    let tk = md.variable("two_k").unwrap();
+    assert!(matches!(&tk.kind, fmi::md::VariableKind::Real(r) if r.start.is_none()));
+    let outs = md.model_structure.outputs.as_ref().unwrap();
+    assert_eq!(outs.unknowns.len(), 1);
+    assert_eq!(outs.unknowns[0].index, 2);
+    assert_eq!(outs.unknowns[0].dependencies, Some(vec![]));
+    let iu = md.model_structure.initial_unknowns.as_ref().unwrap();
+    assert_eq!(
+        iu.unknowns.iter().map(|u| u.index).collect::<Vec<_>>(),
+        vec![2, 5]
+    );
+    assert!(xml.contains("<Item name=\"slow\" value=\"1\""));
+    assert!(xml.contains("<ScalarVariable name=\"mode\" valueReference=\"5\" description=\"speed\" causality=\"parameter\" variability=\"fixed\" initial=\"exact\">"), "{xml}");
+}
+
+#[test]
+fn logger_receives_escaped_text() {
+    let (mut i, msgs) = toy();
+    assert_eq!(
+        i.set("fmi2SetString", Kind::String, &[99], &|_| Value::String(
+            "x"
+        )),
+        Status::Error
+    );
+    let (mut i, msgs2) = toy();
+    let _ = i.set_debug_logging(true, &[]);
+    i.log(Status::Ok, "logEvents", "100% #1");
+    assert_eq!(msgs2.lock().unwrap().last().unwrap().2, "100%% ##1");
+    assert!(!msgs.lock().unwrap().is_empty());
+    let (mut i, _) = toy();
+    assert_eq!(i.set_debug_logging(true, &["logNothing"]), Status::Error);
+}

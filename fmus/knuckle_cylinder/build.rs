@@ -1,0 +1,4 @@
+//! Derive modelDescription.xml and the GUID of KnuckleCylinder from its declarations at build time.
+fn main() {
+    fmi::build::write_out_dir::<knuckle::plant::KnuckleCylinder>();
+}
