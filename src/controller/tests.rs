@@ -1,0 +1,520 @@
+//! Model-level tests of [`AdaptiveFeedforward`] (without the FMI machinery).
+
+use super::*;
+use fmi::{Access, Causality, NoLog};
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol
+}
+
+fn init(m: &mut AdaptiveFeedforward, t0: f64) {
+    m.initialize(t0, &mut NoLog).expect("initialize");
+}
+
+fn step(m: &mut AdaptiveFeedforward, t: f64, h: f64) {
+    m.do_step(t, h, &mut NoLog).expect("do_step");
+}
+
+#[test]
+fn theoretical_gains() {
+    let m = AdaptiveFeedforward::default();
+    // A = pi*0.15^2/4 = 0.0176715 m2, A_a = pi*(0.15^2-0.1^2)/4 = 0.00981748 m2,
+    // Q_max = 40 L/min = 6.66667e-4 m3/s -> 26.507 and 14.726 s/m (plant spec §6.2).
+    assert!(close(m.a_piston, 0.017_671_46, 1e-8));
+    assert!(close(m.a_annulus, 0.009_817_48, 1e-8));
+    assert!(close(m.q_max, 6.666_667e-4, 1e-10));
+    assert!(close(m.k_ff_pos, 26.507, 5e-4), "{}", m.k_ff_pos);
+    assert!(close(m.k_ff_neg, 14.726, 5e-4), "{}", m.k_ff_neg);
+    // Area ratio phi = 0.5556.
+    assert!(close(m.k_ff_neg / m.k_ff_pos, 5.0 / 9.0, 1e-12));
+}
+
+#[test]
+fn calculate_follows_parameters() {
+    let mut m = AdaptiveFeedforward::default();
+    m.q_max *= 2.0;
+    m.calculate();
+    assert!(close(m.k_ff_pos, 26.507 / 2.0, 5e-4));
+    assert!(close(m.k_ff_neg, 14.726 / 2.0, 5e-4));
+}
+
+#[test]
+fn sample_zero_at_initialize() {
+    let mut m = AdaptiveFeedforward {
+        x: 0.50,
+        ..Default::default()
+    };
+    init(&mut m, 0.0);
+    // Hold at 0.52: e0 = 0.02, v_ref = 0, z = 0: u = 7*0.02 = 0.14, no increment.
+    assert_eq!(m.x_ref, 0.52);
+    assert_eq!(m.v_ref, 0.0);
+    assert!(close(m.e, 0.02, 1e-15));
+    assert!(close(m.u, 0.14, 1e-15));
+    assert!(close(m.u_fb, 0.14, 1e-15));
+    assert_eq!(m.u_ff, 0.0);
+    assert_eq!(m.states(), FeedforwardState::default());
+    assert_eq!(m.time(), 0.0);
+}
+
+#[test]
+fn do_step_gives_the_sample_at_t_plus_h() {
+    let mut m = AdaptiveFeedforward {
+        z_ff_pos_start: 20.0,
+        z_ff_neg_start: 10.0,
+        x: 0.50,
+        ..Default::default()
+    };
+    init(&mut m, 0.0);
+    // Sample at 2.25 s: mid retract ramp, v_ref = -0.015, x_ref = 0.52 - 1.875e-3 = 0.518125.
+    // e = 0.018125. z_neg += 1e-3*200*(-0.015)*0.018125 = -5.4375e-5 (z_pos unchanged).
+    // u = 7*0.018125 + (10 - 5.4375e-5)*(-0.015) = 0.126875 - 0.149999184375 = -0.023124184375.
+    step(&mut m, 2.249, 1e-3);
+    assert!(close(m.time(), 2.25, 1e-12));
+    assert!(close(m.v_ref, -0.015, 1e-12));
+    assert!(close(m.x_ref, 0.518125, 1e-12));
+    assert!(close(m.e, 0.018125, 1e-12));
+    assert_eq!(m.states().z_pos, 20.0);
+    assert!(close(m.states().z_neg, 10.0 - 5.4375e-5, 1e-12));
+    assert!(close(m.u, -0.023124184375, 1e-12), "u = {}", m.u);
+    assert!(close(m.u, m.u_fb + m.u_ff, 1e-15));
+}
+
+#[test]
+fn generator_time_origin_is_t0() {
+    let mut a = AdaptiveFeedforward::default();
+    let mut b = AdaptiveFeedforward::default();
+    init(&mut a, 0.0);
+    init(&mut b, 100.0);
+    step(&mut a, 2.0, 0.25);
+    step(&mut b, 102.0, 0.25);
+    assert_eq!(a.x_ref, b.x_ref);
+    assert_eq!(a.v_ref, b.v_ref);
+    assert!(close(a.v_ref, -0.015, 1e-12));
+}
+
+#[test]
+fn external_reference_is_echoed() {
+    let mut m = AdaptiveFeedforward {
+        external_reference: true,
+        law: Law::Fixed.value(),
+        x_ref_ext: 0.3,
+        v_ref_ext: -0.02,
+        x: 0.31,
+        ..Default::default()
+    };
+    init(&mut m, 0.0);
+    assert_eq!((m.x_ref, m.v_ref), (0.3, -0.02));
+    // e = -0.01, u = 7*(-0.01) + 14.726*(-0.02) = -0.07 - 0.29452 = -0.36452.
+    assert!(close(m.e, -0.01, 1e-15));
+    assert!(close(m.u, -0.07 + m.k_ff_neg * -0.02, 1e-15));
+    assert!(close(m.u, -0.36452, 1e-5));
+    // Positive external velocity switches to the piston gain: e = 0.02,
+    // u = 0.14 + 26.507*0.02 = 0.67014.
+    m.v_ref_ext = 0.02;
+    m.x_ref_ext = 0.33;
+    step(&mut m, 0.0, 1e-3);
+    assert_eq!((m.x_ref, m.v_ref), (0.33, 0.02));
+    assert!(close(m.u, 7.0 * 0.02 + m.k_ff_pos * 0.02, 1e-14));
+    assert!(close(m.u, 0.67014, 1e-5));
+}
+
+#[test]
+fn fixed_law_outputs_fixed_gains() {
+    let mut m = AdaptiveFeedforward {
+        law: Law::Fixed.value(),
+        z_ff_pos_start: 3.0,
+        ..Default::default()
+    };
+    init(&mut m, 0.0);
+    for k in 0..5000 {
+        step(&mut m, k as f64 * 1e-3, 1e-3);
+    }
+    assert_eq!(m.states().z_pos, m.k_ff_pos);
+    assert_eq!(m.states().z_neg, m.k_ff_neg);
+}
+
+#[test]
+fn single_state_laws_show_one_state_in_both_outputs() {
+    for law in [Law::Mit, Law::SignSign] {
+        let mut m = AdaptiveFeedforward {
+            law: law.value(),
+            z_ff_pos_start: 5.0,
+            z_ff_neg_start: 9.0, // ignored by single-state laws
+            x: 0.51,             // lag behind the retract: e < 0, v < 0 -> z grows
+            ..Default::default()
+        };
+        init(&mut m, 0.0);
+        assert_eq!(m.states().z_neg, 5.0, "{law:?}");
+        for k in 0..5000 {
+            step(&mut m, k as f64 * 1e-3, 1e-3);
+        }
+        let z = m.states();
+        assert_eq!(z.z_pos, z.z_neg, "{law:?}");
+        assert!(z.z_pos != 5.0, "{law:?}: the single state adapted");
+    }
+}
+
+#[test]
+fn deadband_compensation_in_the_model() {
+    let mut m = AdaptiveFeedforward {
+        deadband_compensation: true,
+        x: 0.50,
+        ..Default::default()
+    };
+    init(&mut m, 0.0);
+    // raw u = 0.14 -> 0.21 + 0.79*0.14 = 0.3206; u_fb/u_ff stay the raw parts.
+    assert!(close(m.u, 0.3206, 1e-12), "u = {}", m.u);
+    assert!(close(m.u_fb, 0.14, 1e-15));
+    // raw u = -0.07 -> -0.31 + 0.69*(-0.07) = -0.3583.
+    m.x = 0.53;
+    step(&mut m, 0.0, 1e-3);
+    assert!(close(m.u, -0.3583, 1e-12), "u = {}", m.u);
+    // Inside the band the valve is closed.
+    m.x = 0.52 - 1e-4; // raw u = 7e-4 < 0.001
+    step(&mut m, 1e-3, 1e-3);
+    assert_eq!(m.u, 0.0);
+}
+
+#[test]
+fn command_saturates() {
+    let mut m = AdaptiveFeedforward {
+        x: 0.2, // e = 0.32, raw u = 2.24
+        ..Default::default()
+    };
+    init(&mut m, 0.0);
+    assert_eq!(m.u, 1.0);
+    assert!(close(m.u_fb, 2.24, 1e-12));
+    m.x = 0.9;
+    step(&mut m, 0.0, 1e-3);
+    assert_eq!(m.u, -1.0);
+    m.deadband_compensation = true;
+    m.x = 0.95;
+    step(&mut m, 1e-3, 1e-3);
+    assert_eq!(m.u, -1.0);
+}
+
+/// Stuck plant: x stays at 0.52 while the generator runs for 1000 s (28 cycles); the error
+/// reaches -0.46 m. The test also integrates, next to the model, the increments a controller
+/// without anti-windup would add (the error does not depend on z here, so that sum is exact):
+/// for the differential laws it winds up to hundreds of s/m, while the model's states stay below 1/v_max + 10 %, the gain
+/// beyond which the feedforward alone saturates the command at cruise speed.
+#[test]
+fn stuck_plant_keeps_states_bounded() {
+    for law in Law::ALL {
+        let mut m = AdaptiveFeedforward {
+            law: law.value(),
+            ..Default::default()
+        };
+        init(&mut m, 0.0);
+        let g = m.gains;
+        let h = 1e-3;
+        let n = 1_000_000;
+        let mut z_max: f64 = 0.0;
+        let mut free = FeedforwardState::default();
+        let mut min_e: f64 = 0.0;
+        for k in 0..n {
+            step(&mut m, k as f64 * h, h);
+            let z = m.states();
+            z_max = z_max.max(z.z_pos.abs()).max(z.z_neg.abs());
+            min_e = min_e.min(m.e);
+            let dz = h * laws::adaptation_rate(law, &g, m.e, m.v_ref);
+            if law.is_differential() && !laws::is_positive(m.v_ref) {
+                free.z_neg += dz;
+            } else {
+                free.z_pos += dz;
+            }
+        }
+        let z = m.states();
+        let free_max = free.z_pos.abs().max(free.z_neg.abs());
+        eprintln!("{law:?}: z = {z:?}, max |z| = {z_max}, without anti-windup {free:?}");
+        assert!(min_e < -0.45, "{law:?}: the error became large ({min_e})");
+        assert!(z_max < 1.1 / 0.03, "{law:?}: |z| reached {z_max}");
+        if law != Law::Fixed {
+            assert!(
+                m.frozen_samples() > 100_000,
+                "{law:?}: {}",
+                m.frozen_samples()
+            );
+        }
+        // (For the single-state laws the retract and extend increments cancel, so only the
+        // differential laws wind up without anti-windup.)
+        if law.is_differential() {
+            assert!(free_max > 3.0 * z_max, "{law:?}: {free:?}");
+        }
+    }
+}
+
+/// A closed loop with an ideal, load-independent valve-cylinder: x' = u*Q_max/A with
+/// A = A_piston for u > 0 and A_annulus otherwise, integrated at 1 ms (Gauss-Seidel: plant step
+/// with the held u, then the controller sample at the new time).
+fn ideal_loop(
+    m: &mut AdaptiveFeedforward,
+    t_end: f64,
+    mut each: impl FnMut(f64, &AdaptiveFeedforward),
+) {
+    let h = 1e-3;
+    m.x = 0.52;
+    init(m, 0.0);
+    let (q, ap, aa) = (m.q_max, m.a_piston, m.a_annulus);
+    let n = (t_end / h).round() as usize;
+    for k in 0..n {
+        let t = k as f64 * h;
+        let a = if m.u > 0.0 { ap } else { aa };
+        m.x += h * m.u * q / a;
+        step(m, t, h);
+        each(t + h, m);
+    }
+}
+
+#[test]
+fn fixed_gains_track_an_ideal_plant_almost_exactly() {
+    let mut m = AdaptiveFeedforward {
+        law: Law::Fixed.value(),
+        ..Default::default()
+    };
+    let mut max_e: f64 = 0.0;
+    ideal_loop(&mut m, 60.0, |_, m| max_e = max_e.max(m.e.abs()));
+    // The exact feedforward leaves only the sampling error of the ramps, of order h*a*t_ramp
+    // = 1e-3*0.06*0.5 = 3e-5 m, far below the mm-errors of a wrong gain.
+    assert!(max_e < 1e-4, "max |e| = {max_e}");
+}
+
+#[test]
+fn mit_differential_converges_on_an_ideal_plant() {
+    let mut m = AdaptiveFeedforward::default();
+    let period = 2.0 * (0.46 / 0.03 + 0.5 + 2.0);
+    let mut max_e_first: f64 = 0.0;
+    let mut max_e_last: f64 = 0.0;
+    let t_end = 200.0;
+    let last_start = t_end - period;
+    let mut z_mid = m.states();
+    ideal_loop(&mut m, t_end, |t, m| {
+        if t <= 2.0 + period {
+            max_e_first = max_e_first.max(m.e.abs());
+        }
+        if t >= last_start {
+            max_e_last = max_e_last.max(m.e.abs());
+        }
+        if (t - 100.0).abs() < 5e-4 {
+            z_mid = m.states();
+        }
+    });
+    let z = m.states();
+    let (kp, kn) = (m.k_ff_pos, m.k_ff_neg);
+    eprintln!("first {max_e_first} last {max_e_last} z_mid {z_mid:?} z {z:?}");
+    // States move from 0 towards the theoretical gains without overshooting them ...
+    assert!(z_mid.z_pos > 0.0 && z.z_pos > z_mid.z_pos && z.z_pos < kp * 1.05);
+    assert!(z_mid.z_neg > 0.0 && z.z_neg > z_mid.z_neg && z.z_neg < kn * 1.05);
+    // ... and have covered more than 70 % of the way after 200 s.
+    assert!(z.z_pos > 0.7 * kp, "z_pos = {}", z.z_pos);
+    assert!(z.z_neg > 0.7 * kn, "z_neg = {}", z.z_neg);
+    // The error shrinks.
+    assert!(
+        max_e_last < 0.3 * max_e_first,
+        "{max_e_first} -> {max_e_last}"
+    );
+}
+
+#[test]
+fn sign_sign_differential_moves_towards_theory_on_an_ideal_plant() {
+    let mut m = AdaptiveFeedforward {
+        law: Law::SignSignDifferential.value(),
+        ..Default::default()
+    };
+    ideal_loop(&mut m, 200.0, |_, _| {});
+    let z = m.states();
+    eprintln!("ss z {z:?}");
+    // Each increment is at most h*gamma_ss = 1e-4 s/m, i.e. at most 0.1 s/m per second of
+    // motion; about 44 % of the 200 s are out-stroke and 44 % in-stroke: |z| <= 8.9 s/m.
+    assert!(z.z_pos > 1.0 && z.z_pos < 0.1 * 0.45 * 200.0, "{z:?}");
+    assert!(z.z_neg > 1.0 && z.z_neg < 0.1 * 0.45 * 200.0, "{z:?}");
+}
+
+#[test]
+fn state_is_the_whole_struct() {
+    // A clone taken mid-run continues exactly like the original (FMU state semantics).
+    let mut a = AdaptiveFeedforward::default();
+    init(&mut a, 0.0);
+    for k in 0..7000 {
+        a.x = 0.52 - 1e-6 * k as f64;
+        step(&mut a, k as f64 * 1e-3, 1e-3);
+    }
+    let mut b = a.clone();
+    for k in 7000..9000 {
+        a.x = 0.5;
+        b.x = 0.5;
+        step(&mut a, k as f64 * 1e-3, 1e-3);
+        step(&mut b, k as f64 * 1e-3, 1e-3);
+    }
+    assert_eq!(a, b);
+    assert!(a.states().z_neg != 0.0);
+}
+
+fn expect_error(name: &str, edit: impl FnOnce(&mut AdaptiveFeedforward)) {
+    let mut m = AdaptiveFeedforward::default();
+    edit(&mut m);
+    match m.initialize(0.0, &mut NoLog) {
+        Err(ModelError::Error(msg)) => {
+            assert!(
+                msg.contains(&format!("`{name}`")),
+                "{name}: message {msg:?}"
+            )
+        }
+        other => panic!("{name}: expected an error, got {other:?}"),
+    }
+}
+
+#[test]
+fn invalid_parameters_name_the_parameter() {
+    assert!(AdaptiveFeedforward::default()
+        .initialize(0.0, &mut NoLog)
+        .is_ok());
+    expect_error("law", |m| m.law = 0);
+    expect_error("law", |m| m.law = 6);
+    expect_error("kp", |m| m.kp = -1.0);
+    expect_error("kp", |m| m.kp = f64::NAN);
+    expect_error("gamma_mit", |m| m.gamma_mit = -200.0);
+    expect_error("gamma_ss", |m| m.gamma_ss = f64::INFINITY);
+    expect_error("k_e", |m| m.k_e = 0.0);
+    expect_error("k_v", |m| m.k_v = -100.0);
+    expect_error("z_ff_pos_start", |m| m.z_ff_pos_start = -1.0);
+    expect_error("z_ff_neg_start", |m| m.z_ff_neg_start = f64::NAN);
+    expect_error("A_piston", |m| m.a_piston = 0.0);
+    expect_error("A_annulus", |m| m.a_annulus = -1e-3);
+    expect_error("A_annulus", |m| m.a_annulus = m.a_piston);
+    expect_error("Q_max", |m| m.q_max = 0.0);
+    expect_error("Q_max", |m| m.q_max = -1e-4);
+    expect_error("x_lo", |m| m.x_lo = 0.52);
+    expect_error("x_lo", |m| m.x_lo = 0.7);
+    expect_error("x_hi", |m| m.x_hi = f64::NAN);
+    expect_error("v_max", |m| m.v_max = 0.0);
+    expect_error("v_max", |m| m.v_max = f64::NAN);
+    // 0.04*A_piston/Q_max = 1.06 > 1 (limit Q_max/A_piston = 0.0377 m/s out).
+    expect_error("v_max", |m| m.v_max = 0.04);
+    // A smaller valve: 0.03*A_piston/Q_max = 0.03*26.507*40/30 = 1.06 > 1.
+    expect_error("v_max", |m| m.q_max = 30.0 / 60000.0);
+    expect_error("t_ramp", |m| m.t_ramp = -0.5);
+    expect_error("t_dwell", |m| m.t_dwell = -2.0);
+    expect_error("t_hold", |m| m.t_hold = f64::NAN);
+    expect_error("u_db_pos", |m| m.u_db_pos = 1.0);
+    expect_error("u_db_pos", |m| m.u_db_pos = -0.01);
+    expect_error("u_db_neg", |m| m.u_db_neg = -1.0);
+    expect_error("u_db_neg", |m| m.u_db_neg = 0.01);
+    expect_error("u_db_band", |m| m.u_db_band = -1e-3);
+    expect_error("u_db_band", |m| m.u_db_band = f64::NAN);
+}
+
+#[test]
+fn boundary_parameters_are_accepted() {
+    let ok = |edit: fn(&mut AdaptiveFeedforward)| {
+        let mut m = AdaptiveFeedforward::default();
+        edit(&mut m);
+        m.initialize(0.0, &mut NoLog)
+    };
+    assert!(ok(|m| m.u_db_pos = 0.0).is_ok());
+    assert!(ok(|m| m.u_db_neg = 0.0).is_ok());
+    assert!(ok(|m| m.t_ramp = 0.0).is_ok());
+    assert!(ok(|m| m.kp = 0.0).is_ok());
+    // Exactly the valve limit in the out-stroke: u = 1.
+    assert!(ok(|m| m.v_max = m.q_max / m.a_piston).is_ok());
+    // Triangular profile (stroke shorter than v_max*t_ramp).
+    assert!(ok(|m| m.x_lo = m.x_hi - 0.005).is_ok());
+}
+
+#[test]
+fn do_step_rejects_bad_steps() {
+    let mut m = AdaptiveFeedforward::default();
+    init(&mut m, 0.0);
+    let before = m.clone();
+    assert!(matches!(
+        m.do_step(0.0, 0.0, &mut NoLog),
+        Err(ModelError::Discard(_))
+    ));
+    assert!(matches!(
+        m.do_step(0.0, f64::NAN, &mut NoLog),
+        Err(ModelError::Discard(_))
+    ));
+    assert_eq!(m, before);
+}
+
+#[test]
+fn declarations_are_consistent() {
+    let vars = AdaptiveFeedforward::variables();
+    let units = AdaptiveFeedforward::units();
+    let m = AdaptiveFeedforward::default();
+    let mut names: Vec<&str> = vars.iter().map(|v| v.name).collect();
+    names.sort_unstable();
+    let n = names.len();
+    names.dedup();
+    assert_eq!(names.len(), n, "duplicate variable names");
+    for v in &vars {
+        assert!(!v.description.is_empty(), "{}", v.name);
+        if let Some(u) = v.unit {
+            let unit = units.iter().find(|x| x.name == u);
+            assert!(unit.is_some(), "{}: unit {u} not declared", v.name);
+            if let Some(d) = v.display_unit {
+                assert!(
+                    unit.unwrap().display_units.iter().any(|x| x.name == d),
+                    "{}: display unit {d}",
+                    v.name
+                );
+            }
+        }
+        if let Access::Real(get, _) = v.access {
+            let start = get(&m);
+            assert!(start.is_finite(), "{}", v.name);
+            if let Some(lo) = v.min {
+                assert!(start >= lo, "{}: start {start} < min {lo}", v.name);
+            }
+            if let Some(hi) = v.max {
+                assert!(start <= hi, "{}: start {start} > max {hi}", v.name);
+            }
+        }
+        for d in v.depends_on {
+            let dep = vars
+                .iter()
+                .find(|x| x.name == *d)
+                .expect("dependency exists");
+            assert_eq!(dep.causality, Causality::Input, "{} -> {d}", v.name);
+        }
+    }
+    let law = vars.iter().find(|v| v.name == "law").unwrap();
+    match law.access {
+        Access::Enumeration(ty, get, _) => {
+            assert_eq!(ty.name, "ControlLaw");
+            let items: Vec<&str> = ty.items.iter().map(|i| i.0).collect();
+            assert_eq!(
+                items,
+                [
+                    "fixed",
+                    "mit",
+                    "sign_sign",
+                    "mit_differential",
+                    "sign_sign_differential"
+                ]
+            );
+            assert_eq!(get(&m), 4);
+        }
+        _ => panic!("law is not an enumeration"),
+    }
+    for required in [
+        "x",
+        "u",
+        "x_ref",
+        "v_ref",
+        "e",
+        "u_ff",
+        "u_fb",
+        "z_ff_pos",
+        "z_ff_neg",
+        "k_ff_pos",
+        "k_ff_neg",
+        "A_piston",
+        "A_annulus",
+        "Q_max",
+        "x_ref_ext",
+        "v_ref_ext",
+    ] {
+        assert!(vars.iter().any(|v| v.name == required), "{required}");
+    }
+}
