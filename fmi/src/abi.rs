@@ -104,7 +104,7 @@ struct Component<M: Model> {
 /// Recover the instance behind `c`, or `None` for NULL or a pointer that is not a live instance
 /// of this model (checked by a tag, which catches most stale pointers).
 unsafe fn instance<'a, M: Model>(c: fmi2Component) -> Option<&'a mut Instance<M>> {
-    if c.is_null() || (c as usize) % std::mem::align_of::<Component<M>>() != 0 {
+    if c.is_null() || !(c as usize).is_multiple_of(std::mem::align_of::<Component<M>>()) {
         return None;
     }
     let comp = &mut *(c as *mut Component<M>);
@@ -187,6 +187,7 @@ pub fn get_version() -> *const c_char {
     c"2.0".as_ptr()
 }
 
+#[allow(clippy::too_many_arguments)]
 pub unsafe fn instantiate<M: Model>(
     guid_compiled: &'static str,
     instance_name: fmi2String,
@@ -482,7 +483,7 @@ pub unsafe fn set_string<M: Model>(
 }
 
 unsafe fn snapshot_ref<'a, M: Model>(s: fmi2FMUstate, guid: &str) -> Option<&'a mut Snapshot<M>> {
-    if s.is_null() || (s as usize) % std::mem::align_of::<Snapshot<M>>() != 0 {
+    if s.is_null() || !(s as usize).is_multiple_of(std::mem::align_of::<Snapshot<M>>()) {
         return None;
     }
     let snap = &mut *(s as *mut Snapshot<M>);

@@ -82,10 +82,8 @@ fn check_var<M: Model>(v: &Var<M>, units: &[md::Unit], start: &M) -> Result<(), 
     } else if v.display_unit.is_some() {
         return err("display unit without unit".into());
     }
-    if (v.unit.is_some() || v.min.is_some() || v.max.is_some()) && !real {
-        if v.unit.is_some() {
-            return err("unit on a non-Real variable".into());
-        }
+    if v.unit.is_some() && !real {
+        return err("unit on a non-Real variable".into());
     }
     if let (Some(lo), Some(hi)) = (v.min, v.max) {
         if lo > hi {
@@ -148,10 +146,7 @@ fn scalar<M: Model>(vr: u32, v: &Var<M>, start: &M) -> md::ScalarVariable {
         description: Some(v.description.to_string()),
         causality: v.causality,
         variability: v.variability,
-        initial: match (v.causality, v.initial) {
-            // `exact` is the only (and default) initial of a parameter; write it anyway.
-            (_, i) => i,
-        },
+        initial: v.initial,
         kind,
     }
 }
@@ -210,13 +205,6 @@ pub fn model_description<M: Model>(guid: &str) -> Result<md::ModelDescription, D
 
     let mut outputs = Vec::new();
     let mut initial_unknowns = Vec::new();
-    // Knowns during initialization: inputs and exact-initial parameters.
-    let init_knowns: Vec<u32> = vars
-        .iter()
-        .enumerate()
-        .filter(|(_, v)| v.causality == Causality::Input || (v.causality == Causality::Parameter))
-        .map(|(i, _)| i as u32 + 1)
-        .collect();
     let params: Vec<u32> = vars
         .iter()
         .enumerate()
@@ -269,7 +257,6 @@ pub fn model_description<M: Model>(guid: &str) -> Result<md::ModelDescription, D
             });
         }
     }
-    let _ = init_knowns;
     let (start_time, stop_time, tolerance, step) = info.default_experiment;
     Ok(md::ModelDescription {
         fmi_version: "2.0".into(),

@@ -377,20 +377,20 @@ impl<M: Model> Instance<M> {
                 Err(s) => return s,
             }
         }
-        if self.core.state == MachineState::InitializationMode {
-            if self.dirty || self.preview.is_none() {
-                let mut p = self.core.model.clone();
+        if self.core.state == MachineState::InitializationMode
+            && (self.dirty || self.preview.is_none())
+        {
+            let mut p = self.core.model.clone();
+            p.calculate();
+            let mut quiet = crate::model::NoLog;
+            // An invalid parameter is reported by fmi2ExitInitializationMode; until then Get
+            // shows the values as set, with calculated parameters updated.
+            if p.initialize(self.core.start_time, &mut quiet).is_err() {
+                p = self.core.model.clone();
                 p.calculate();
-                let mut quiet = crate::model::NoLog;
-                // An invalid parameter is reported by fmi2ExitInitializationMode; until then Get
-                // shows the values as set, with calculated parameters updated.
-                if p.initialize(self.core.start_time, &mut quiet).is_err() {
-                    p = self.core.model.clone();
-                    p.calculate();
-                }
-                self.preview = Some(p);
-                self.dirty = false;
             }
+            self.preview = Some(p);
+            self.dirty = false;
         }
         let m = match (&self.preview, self.core.state) {
             (Some(p), MachineState::InitializationMode) => p,
