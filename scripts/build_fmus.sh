@@ -4,5 +4,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 target="${CARGO_TARGET_DIR:-target}"
-cargo build --release --locked -p adaptive-feedforward-fmu -p knuckle-cylinder-fmu --bin fmu_pack
+cargo build --release --locked -p adaptive-feedforward-fmu -p knuckle-cylinder-fmu
+cargo build --release --locked -p knuckle --bin fmu_pack
 "$target/release/fmu_pack" "$target/release" target/fmu
