@@ -518,3 +518,54 @@ fn declarations_are_consistent() {
         assert!(vars.iter().any(|v| v.name == required), "{required}");
     }
 }
+
+#[test]
+fn model_description_is_derivable() {
+    // The FMI layer's own declaration checks (legal causality/variability/initial, units, start
+    // within [min, max], ...) accept the declarations.
+    let (xml, guid) = fmi::describe::<AdaptiveFeedforward>().expect("valid declarations");
+    assert!(guid.starts_with('{') && guid.ends_with('}'));
+    for needle in [
+        "modelName=\"AdaptiveFeedforward\"",
+        "name=\"ControlLaw\"",
+        "name=\"mit_differential\"",
+        "name=\"k_ff_pos\"",
+        "name=\"deadband_compensation\"",
+    ] {
+        assert!(xml.contains(needle), "{needle} missing");
+    }
+}
+
+/// 1000 s on the ideal plant: with an exact valve-cylinder model the theoretical gains are the
+/// fixed point of the adaptation (zero tracking error at constant speed), so both laws end
+/// within 0.5 % of A/Q_max and A_a/Q_max, and the remaining error is far below the first cycle's.
+#[test]
+fn adaptive_laws_reach_the_theoretical_gains_on_an_ideal_plant() {
+    for law in [Law::MitDifferential, Law::SignSignDifferential] {
+        let mut m = AdaptiveFeedforward {
+            law: law.value(),
+            ..Default::default()
+        };
+        let (mut sum_first, mut n_first, mut sum_last, mut n_last) = (0.0, 0, 0.0, 0);
+        ideal_loop(&mut m, 1000.0, |t, m| {
+            if t < 100.0 {
+                sum_first += m.e * m.e;
+                n_first += 1;
+            } else if t >= 800.0 {
+                sum_last += m.e * m.e;
+                n_last += 1;
+            }
+        });
+        let rms_first = (sum_first / n_first as f64).sqrt();
+        let rms_last = (sum_last / n_last as f64).sqrt();
+        let z = m.states();
+        let dp = z.z_pos / m.k_ff_pos - 1.0;
+        let dn = z.z_neg / m.k_ff_neg - 1.0;
+        eprintln!("{law:?}: rms 0-100 s {rms_first:e} m, 800-1000 s {rms_last:e} m, z {z:?} ({dp:+.4}, {dn:+.4})");
+        assert!(dp.abs() < 0.005 && dn.abs() < 0.005, "{law:?}: {z:?}");
+        assert!(
+            rms_last < 0.01 * rms_first,
+            "{law:?}: {rms_first} -> {rms_last}"
+        );
+    }
+}
