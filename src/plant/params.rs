@@ -1,0 +1,350 @@
+//! Parameters of the knuckle-cylinder plant with the defaults of `plant-model.md` §2, §4.10, §7.
+//!
+//! All values are SI (angles in rad, pressures in Pa gauge, flows in m3/s).
+
+use serde::{Deserialize, Serialize};
+
+/// Every user-settable parameter of the plant (one field per FMU parameter).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Params {
+    // §2.1 mechanics and geometry
+    pub m_k: f64,
+    pub i_cm: f64,
+    pub r_c: f64,
+    pub delta_c: f64,
+    pub g: f64,
+    pub theta1: f64,
+    pub r_b: f64,
+    pub alpha_b: f64,
+    pub r_r: f64,
+    pub gamma_r: f64,
+    pub l_min: f64,
+    pub stroke: f64,
+    pub c_j: f64,
+    // §2.2 cylinder
+    pub d_p: f64,
+    pub d_r: f64,
+    pub v_a0: f64,
+    pub v_b0: f64,
+    pub f_c: f64,
+    pub v_s: f64,
+    pub b_v: f64,
+    pub k_es: f64,
+    pub c_es: f64,
+    pub g_int: f64,
+    // §2.3 fluid and volumes
+    pub beta_c: f64,
+    pub beta_h: f64,
+    pub v_a1: f64,
+    pub v_b1: f64,
+    pub p_lam: f64,
+    pub p_min: f64,
+    // §2.4 compensator and directional valve
+    pub q_max: f64,
+    pub p_set: f64,
+    pub dp_pc: f64,
+    pub k_pc: f64,
+    pub k_bt: f64,
+    pub k_at: f64,
+    pub tau_s: f64,
+    pub g_bl: f64,
+    pub k_out: f64,
+    pub k_in: f64,
+    pub u_db_pos_pl: f64,
+    pub u_db_neg_pl: f64,
+    // §2.5 counterbalance valves
+    pub psi: f64,
+    pub p_cr_a: f64,
+    pub p_cr_b: f64,
+    pub dp_cb: f64,
+    pub tau_cb: f64,
+    pub k_cb: f64,
+    pub k_ch: f64,
+    pub p_ch: f64,
+    pub dp_ch: f64,
+    // §4.10 initial state and numerics
+    pub x0: f64,
+    pub p_hold0: f64,
+    pub h_int: f64,
+}
+
+/// Default internal RK4 step [s]. Chosen from the measured speed/accuracy trade-off (see the
+/// module docs of `plant` and the report): the stability limit is about 3.3e-4 s (spec §5.2).
+pub const H_INT_DEFAULT: f64 = 2.5e-4;
+
+impl Default for Params {
+    fn default() -> Self {
+        let deg = std::f64::consts::PI / 180.0;
+        Params {
+            m_k: 851.972,
+            i_cm: 579.552,
+            r_c: 1.60,
+            delta_c: 0.0,
+            g: 9.81,
+            theta1: 30.0 * deg,
+            r_b: 1.70,
+            alpha_b: 192.0 * deg,
+            r_r: 0.40,
+            gamma_r: 37.0 * deg,
+            l_min: 1.42,
+            stroke: 0.60,
+            c_j: 0.0,
+            d_p: 0.15,
+            d_r: 0.10,
+            v_a0: 0.3e-3,
+            v_b0: 0.3e-3,
+            f_c: 1000.0,
+            v_s: 1e-3,
+            b_v: 1e4,
+            k_es: 5e7,
+            c_es: 2e5,
+            g_int: 0.0,
+            beta_c: 1.0e9,
+            beta_h: 0.7e9,
+            v_a1: 0.6e-3,
+            v_b1: 0.6e-3,
+            p_lam: 1e5,
+            p_min: 0.0,
+            q_max: 40.0e-3 / 60.0,
+            p_set: 10e5,
+            dp_pc: 3e5,
+            k_pc: 1.0e-6,
+            k_bt: 9.428e-7,
+            k_at: 1.697e-6,
+            tau_s: 0.08,
+            g_bl: 5e-13,
+            k_out: 1.0,
+            k_in: 1.0,
+            u_db_pos_pl: 0.0,
+            u_db_neg_pl: 0.0,
+            psi: 3.0,
+            p_cr_a: 200e5,
+            p_cr_b: 200e5,
+            dp_cb: 100e5,
+            tau_cb: 0.2,
+            k_cb: 1.2e-6,
+            k_ch: 1.697e-6,
+            p_ch: 1e5,
+            dp_ch: 2e5,
+            x0: 0.52,
+            p_hold0: 5e5,
+            h_int: H_INT_DEFAULT,
+        }
+    }
+}
+
+/// Quantities derived from the parameters only (the calculated parameters of the FMU).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Derived {
+    /// Piston area A = pi D_p^2 / 4 [m2].
+    pub a: f64,
+    /// Annulus area A_a = pi (D_p^2 - D_r^2) / 4 [m2].
+    pub a_a: f64,
+    /// Area ratio A_a / A [-].
+    pub phi: f64,
+    /// Inertia about the knuckle joint I_K = I_cm + m_k r_c^2 [kg m2].
+    pub i_k: f64,
+    /// Meter-in flow coefficient k_PA = k_PB = Q_max / sqrt(p_set) [m3/(s Pa^0.5)].
+    pub k_pa: f64,
+    /// Knuckle angle at x0 (inverse kinematics) [rad].
+    pub beta0: f64,
+}
+
+impl Params {
+    /// The calculated parameters. Never panics (garbage in, garbage out; `validate` catches it).
+    pub fn derived(&self) -> Derived {
+        let pi4 = std::f64::consts::FRAC_PI_4;
+        let a = pi4 * self.d_p * self.d_p;
+        let a_a = pi4 * (self.d_p * self.d_p - self.d_r * self.d_r);
+        let geo = super::rhs::Geometry::new(self);
+        Derived {
+            a,
+            a_a,
+            phi: a_a / a,
+            i_k: self.i_cm + self.m_k * self.r_c * self.r_c,
+            k_pa: self.q_max / self.p_set.sqrt(),
+            beta0: geo.beta_of_x(self.x0),
+        }
+    }
+
+    /// Check every parameter; the error message names the offending parameter.
+    pub fn validate(&self) -> Result<(), String> {
+        let p = self;
+        // (name, value) of every parameter, for the finiteness check.
+        let all: [(&str, f64); 53] = [
+            ("m_k", p.m_k),
+            ("I_cm", p.i_cm),
+            ("r_c", p.r_c),
+            ("delta_c", p.delta_c),
+            ("g", p.g),
+            ("theta1", p.theta1),
+            ("r_b", p.r_b),
+            ("alpha_B", p.alpha_b),
+            ("r_r", p.r_r),
+            ("gamma_R", p.gamma_r),
+            ("L_min", p.l_min),
+            ("stroke", p.stroke),
+            ("c_j", p.c_j),
+            ("D_p", p.d_p),
+            ("D_r", p.d_r),
+            ("V_A0", p.v_a0),
+            ("V_B0", p.v_b0),
+            ("F_c", p.f_c),
+            ("v_s", p.v_s),
+            ("b_v", p.b_v),
+            ("k_es", p.k_es),
+            ("c_es", p.c_es),
+            ("G_int", p.g_int),
+            ("beta_c", p.beta_c),
+            ("beta_h", p.beta_h),
+            ("V_A1", p.v_a1),
+            ("V_B1", p.v_b1),
+            ("p_lam", p.p_lam),
+            ("p_min", p.p_min),
+            ("Q_max", p.q_max),
+            ("p_set", p.p_set),
+            ("dp_pc", p.dp_pc),
+            ("k_pc", p.k_pc),
+            ("k_BT", p.k_bt),
+            ("k_AT", p.k_at),
+            ("tau_s", p.tau_s),
+            ("G_bl", p.g_bl),
+            ("K_out", p.k_out),
+            ("K_in", p.k_in),
+            ("u_db_pos_pl", p.u_db_pos_pl),
+            ("u_db_neg_pl", p.u_db_neg_pl),
+            ("psi", p.psi),
+            ("p_cr_a", p.p_cr_a),
+            ("p_cr_b", p.p_cr_b),
+            ("dp_cb", p.dp_cb),
+            ("tau_cb", p.tau_cb),
+            ("k_cb", p.k_cb),
+            ("k_ch", p.k_ch),
+            ("p_ch", p.p_ch),
+            ("dp_ch", p.dp_ch),
+            ("x0", p.x0),
+            ("p_hold0", p.p_hold0),
+            ("h_int", p.h_int),
+        ];
+        for (name, v) in all {
+            if !v.is_finite() {
+                return Err(format!("parameter {name} must be finite (got {v})"));
+            }
+        }
+        let positive: [(&str, f64); 23] = [
+            ("m_k", p.m_k),
+            ("r_b", p.r_b),
+            ("r_r", p.r_r),
+            ("L_min", p.l_min),
+            ("stroke", p.stroke),
+            ("D_p", p.d_p),
+            ("D_r", p.d_r),
+            ("V_A0", p.v_a0),
+            ("V_B0", p.v_b0),
+            ("v_s", p.v_s),
+            ("beta_c", p.beta_c),
+            ("beta_h", p.beta_h),
+            ("V_A1", p.v_a1),
+            ("V_B1", p.v_b1),
+            ("p_lam", p.p_lam),
+            ("Q_max", p.q_max),
+            ("p_set", p.p_set),
+            ("dp_pc", p.dp_pc),
+            ("k_pc", p.k_pc),
+            ("tau_s", p.tau_s),
+            ("dp_cb", p.dp_cb),
+            ("tau_cb", p.tau_cb),
+            ("dp_ch", p.dp_ch),
+        ];
+        for (name, v) in positive {
+            if v <= 0.0 {
+                return Err(format!("parameter {name} must be > 0 (got {v})"));
+            }
+        }
+        let non_negative: [(&str, f64); 20] = [
+            ("I_cm", p.i_cm),
+            ("r_c", p.r_c),
+            ("g", p.g),
+            ("c_j", p.c_j),
+            ("F_c", p.f_c),
+            ("b_v", p.b_v),
+            ("k_es", p.k_es),
+            ("c_es", p.c_es),
+            ("G_int", p.g_int),
+            ("k_BT", p.k_bt),
+            ("k_AT", p.k_at),
+            ("G_bl", p.g_bl),
+            ("K_out", p.k_out),
+            ("K_in", p.k_in),
+            ("psi", p.psi),
+            ("p_cr_a", p.p_cr_a),
+            ("p_cr_b", p.p_cr_b),
+            ("k_cb", p.k_cb),
+            ("k_ch", p.k_ch),
+            ("p_ch", p.p_ch),
+        ];
+        for (name, v) in non_negative {
+            if v < 0.0 {
+                return Err(format!("parameter {name} must be >= 0 (got {v})"));
+            }
+        }
+        if p.d_r >= p.d_p {
+            return Err(format!(
+                "parameter D_r ({}) must be smaller than D_p ({})",
+                p.d_r, p.d_p
+            ));
+        }
+        if p.dp_pc > p.p_set {
+            return Err(format!(
+                "parameter dp_pc ({}) must not exceed p_set ({})",
+                p.dp_pc, p.p_set
+            ));
+        }
+        if !(0.0..1.0).contains(&p.u_db_pos_pl) {
+            return Err(format!(
+                "parameter u_db_pos_pl must be in [0, 1) (got {})",
+                p.u_db_pos_pl
+            ));
+        }
+        if !(p.u_db_neg_pl > -1.0 && p.u_db_neg_pl <= 0.0) {
+            return Err(format!(
+                "parameter u_db_neg_pl must be in (-1, 0] (got {})",
+                p.u_db_neg_pl
+            ));
+        }
+        if !(0.0..=p.stroke).contains(&p.x0) {
+            return Err(format!(
+                "parameter x0 ({}) must lie in [0, stroke = {}]",
+                p.x0, p.stroke
+            ));
+        }
+        // The linkage must reach every pin distance of the stroke with phi strictly in (0, pi).
+        let l_lo = (p.r_b - p.r_r).abs();
+        let l_hi = p.r_b + p.r_r;
+        if p.l_min <= l_lo {
+            return Err(format!(
+                "parameter L_min ({}) must exceed |r_b - r_r| = {l_lo} (linkage cannot retract that far)",
+                p.l_min
+            ));
+        }
+        if p.l_min + p.stroke >= l_hi {
+            return Err(format!(
+                "parameter stroke ({}) too long: L_min + stroke must be below r_b + r_r = {l_hi}",
+                p.stroke
+            ));
+        }
+        if !(1e-8..=1e-3).contains(&p.h_int) {
+            return Err(format!(
+                "parameter h_int must be in [1e-8, 1e-3] s (got {}); RK4 is unstable above ~3.3e-4 s",
+                p.h_int
+            ));
+        }
+        if p.p_hold0 < p.p_min {
+            return Err(format!(
+                "parameter p_hold0 ({}) must be >= p_min ({})",
+                p.p_hold0, p.p_min
+            ));
+        }
+        Ok(())
+    }
+}
