@@ -58,15 +58,15 @@ def fig_reference(d, path, t_max=80.0):
     m = d["time"] <= t_max
     fig, ax = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
     ax[0].plot(d["time"][m], 1e3 * d["x_ref"][m], label="x_ref")
-    ax[0].plot(d["time"][m], 1e3 * d["x"][m], "--", lw=1, label="x (plant)")
+    ax[0].plot(d["time"][m], 1e3 * d["x"][m], "--", lw=1, label="x (plant, fixed gain)")
     ax[0].set_ylabel("position [mm]")
-    ax[0].legend(loc="upper right")
+    ax[0].legend(loc="lower left", fontsize=8)
     ax[0].set_title("(a) position reference")
     ax[1].plot(d["time"][m], 1e3 * d["v_ref"][m], label="v_ref")
-    ax[1].plot(d["time"][m], 1e3 * d["v"][m], "--", lw=1, label="v (plant)")
+    ax[1].plot(d["time"][m], 1e3 * d["v"][m], "--", lw=1, label="v (plant, fixed gain)")
     ax[1].set_ylabel("velocity [mm/s]")
     ax[1].set_xlabel("time [s]")
-    ax[1].legend(loc="upper right")
+    ax[1].legend(loc="lower left", fontsize=8)
     ax[1].set_title("(b) velocity reference")
     for a in ax:
         a.grid(alpha=0.3)
@@ -162,10 +162,13 @@ def main(argv=None):
     rows = json.loads(mpath.read_text()) if mpath.is_file() else []
     made = 0
     nom = load(runs, "nominal_mit_differential")
+    fixed_nom = load(runs, "nominal_fixed")
+    if fixed_nom is not None:
+        fig_reference(fixed_nom, out / "fig15_references.png")
+        made += 1
     if nom is not None:
-        fig_reference(nom, out / "fig15_references.png")
         fig_u(nom, out / "fig18_uff_ufb_nominal_mit.png", "Feedforward vs feedback, nominal, differential MIT")
-        made += 2
+        made += 1
     for scen, figs in (
         ("nominal", {"mit_differential": (16, 17), "sign_sign_differential": (19, 20),
                      "mit": (None, None), "sign_sign": (None, None)}),

@@ -89,6 +89,25 @@ def parse_assignments(items) -> dict:
     return out
 
 
+def input_signal(fmu_path, times, **columns):
+    """Structured input array for fmpy.simulate_fmu with every input of the FMU: the given
+    columns (arrays over ``times`` or scalars), the other inputs at their start values."""
+    import numpy as np
+
+    md = read_model_description(str(fmu_path))
+    inputs = [v for v in md.modelVariables if v.causality == "input"]
+    unknown = set(columns) - {v.name for v in inputs}
+    if unknown:
+        raise KeyError(f"{md.modelName} has no inputs {sorted(unknown)}")
+    times = np.asarray(times, dtype=float)
+    dtype = [("time", np.float64)] + [(v.name, np.float64) for v in inputs]
+    sig = np.zeros(len(times), dtype=dtype)
+    sig["time"] = times
+    for v in inputs:
+        sig[v.name] = columns[v.name] if v.name in columns else float(v.start)
+    return sig
+
+
 def _raw(dll, name, argtypes, restype=ctypes.c_int):
     # dll[name] makes a new function object, so fmpy's own argtypes on dll.name stay untouched.
     f = dll[name]

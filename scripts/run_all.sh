@@ -1,27 +1,14 @@
 #!/usr/bin/env bash
 # Main job: venv, FMU build, validation, standalone runs, all scenarios, robustness, tables, figures.
-#   bash scripts/run_all.sh            # full 1000 s runs (about 1-2 minutes per run and core)
+#   bash scripts/run_all.sh            # full 1000 s runs (14 runs, about 1 min on 2 cores + the build)
 #   T_END=200 bash scripts/run_all.sh  # shorter runs (metrics window = last 20 %)
 # Results go to results/ (tables metrics.md/.csv/.json, robustness.*, runs/, figures/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-ROOT=$PWD
-VENV=$ROOT/.venv
-REQ=$ROOT/scripts/requirements.txt
 T_END=${T_END:-1000}
 
-# 1. venv (re-installed when requirements.txt changes)
-if [ ! -x "$VENV/bin/python" ]; then
-  python3 -m venv "$VENV"
-fi
-STAMP=$VENV/.requirements.sha256
-WANT=$(sha256sum "$REQ" | cut -d' ' -f1)
-if [ ! -f "$STAMP" ] || [ "$(cat "$STAMP")" != "$WANT" ]; then
-  "$VENV/bin/python" -m pip install --quiet --upgrade pip
-  "$VENV/bin/python" -m pip install --quiet -r "$REQ"
-  echo "$WANT" > "$STAMP"
-fi
-PY=$VENV/bin/python
+# 1. venv (scripts/venv.sh creates it, and re-installs when requirements.txt changes)
+PY=$(bash scripts/venv.sh)
 export MPLBACKEND=Agg
 
 # 2. FMUs

@@ -40,36 +40,13 @@ RESULTS = fmuio.REPO / "results"
 LAWS = ["fixed", "mit_differential", "sign_sign_differential", "mit", "sign_sign"]
 LAW_VALUE = {name: v for v, name in _metrics.LAW_NAMES.items()}
 
-# Candidate FMU names of the plant deadband parameters (the first one present in the plant's
-# modelDescription.xml is used); all other names are fixed by the interface.
-PLANT_DB_POS = ["u_db_pos_pl", "u_db_pos", "u_pl_pos", "u_deadband_pos"]
-PLANT_DB_NEG = ["u_db_neg_pl", "u_db_neg", "u_pl_neg", "u_deadband_neg"]
-
 SCENARIOS = {
     "nominal": {"ctrl": {}, "plant": {}},
     "lab": {
         "ctrl": {"deadband_compensation": "true", "u_db_pos": "0.21", "u_db_neg": "-0.31"},
-        "plant": {"K_out": "0.88", "K_in": "1.20", PLANT_DB_POS[0]: "0.23", PLANT_DB_NEG[0]: "-0.29"},
+        "plant": {"K_out": "0.88", "K_in": "1.20", "u_db_pos_pl": "0.23", "u_db_neg_pl": "-0.29"},
     },
 }
-
-
-def resolve_plant_names(params: dict, plant_fmu=None) -> dict:
-    """Map the candidate deadband names onto the ones the plant FMU really declares."""
-    from fmpy.model_description import read_model_description
-
-    md = read_model_description(str(plant_fmu or fmuio.PLANT_FMU))
-    names = {v.name for v in md.modelVariables}
-    out = {}
-    for k, v in params.items():
-        for cands in (PLANT_DB_POS, PLANT_DB_NEG):
-            if k in cands:
-                found = [c for c in cands if c in names]
-                if not found:
-                    raise KeyError(f"plant FMU declares none of {cands}")
-                k = found[0]
-        out[k] = v
-    return out
 
 
 def job(spec):
@@ -98,7 +75,7 @@ def make_spec(scenario, law, t_end, h=1e-3, scheme="gauss-seidel", label=None, o
         "scenario": scenario,
         "law": law,
         "ctrl": ctrl,
-        "plant": resolve_plant_names(sc["plant"]),
+        "plant": dict(sc["plant"]),
         "t_end": t_end,
         "h": h,
         "scheme": scheme,
@@ -178,7 +155,8 @@ ROBUST_COLUMNS = [
     ("h_s", "h [s]", "{:g}"),
     ("rms_e_mm", "RMS e [mm]", "{:.4f}"),
     ("rms_e_ctrl_mm", "RMS ctrl e [mm]", "{:.4f}"),
-    ("rel_diff_pct", "diff vs GS 1 ms [%]", "{:+.2f}"),
+    ("rel_diff_pct", "RMS e vs GS 1 ms [%]", "{:+.2f}"),
+    ("rel_diff_ctrl_pct", "RMS ctrl e vs GS 1 ms [%]", "{:+.2f}"),
     ("z_ff_pos_final", "z+ final", "{:.3f}"),
     ("z_ff_neg_final", "z- final", "{:.3f}"),
     ("wall_time_s", "wall [s]", "{:.1f}"),
@@ -192,11 +170,12 @@ def robustness_rows(base_rows, extra_rows, limit_pct=5.0):
         b = base.get(law)
         if b is None:
             continue
-        rows.append(dict(b, rel_diff_pct=0.0, case=f"nominal_{law}"))
+        rows.append(dict(b, rel_diff_pct=0.0, rel_diff_ctrl_pct=0.0, case=f"nominal_{law}"))
         for r in extra_rows:
             if r["law"] == law:
                 d = 100.0 * (r["rms_e_mm"] - b["rms_e_mm"]) / b["rms_e_mm"]
-                rows.append(dict(r, rel_diff_pct=d, within_limit=abs(d) < limit_pct))
+                dc = 100.0 * (r["rms_e_ctrl_mm"] - b["rms_e_ctrl_mm"]) / b["rms_e_ctrl_mm"]
+                rows.append(dict(r, rel_diff_pct=d, rel_diff_ctrl_pct=dc, within_limit=abs(d) < limit_pct))
     return rows
 
 
@@ -237,7 +216,11 @@ def main(argv=None):
         print("\n## Robustness: coupling scheme and communication step (nominal)\n")
         print(md)
         worst = max((abs(r["rel_diff_pct"]) for r in rr), default=0.0)
-        print(f"\nlargest relative RMS difference: {worst:.2f} % (spec expects < 5 %)")
+        worst_c = max((abs(r["rel_diff_ctrl_pct"]) for r in rr), default=0.0)
+        print(f"\nlargest relative RMS difference (spec expects < 5 %): {worst:.2f} % for e = x_ref(t) - x(t), "
+              f"{worst_c:.2f} % for the controller's e = x_ref(t) - x(t - h)")
+        print("(RMS e is sampled at the communication points; the controller's e includes the one-step "
+              "delay v*h of its input, 0.03 mm at 1 ms and 0.3 mm at 10 ms)")
     print(f"\n{len(specs) + len(rob_specs)} runs in {wall:.1f} s wall with {a.workers} workers")
     return status
 

@@ -2,8 +2,7 @@
 """Standalone checks of each FMU with fmpy: validate_fmu, then simulate_fmu with an input signal.
 
 * ``fmpy.validate_fmu`` on both FMUs: every problem is printed; exit status 1 if there is any.
-* Controller alone: input x(t) (a structured numpy array) that lags the reference by a constant
-  offset, 40 s at 1 ms; the outputs are written to results/standalone_controller.csv.
+* Controller alone: input x(t) = x_ref(t - 0.3 s) (a structured numpy array), 40 s at 1 ms; the outputs are written to results/standalone_controller.csv.
 * Plant alone: input u(t) = 0 / -0.5 / 0 / +0.5 / 0 (30 s at 10 ms); the mean speeds of the two
   motion phases and their ratio are printed; results/standalone_plant.csv.
 """
@@ -15,10 +14,12 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from fmpy import simulate_fmu, validate_fmu
+from fmpy import simulate_fmu
+from fmpy.validation import validate_fmu
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import fmuio  # noqa: E402
+import reference  # noqa: E402
 
 RESULTS = fmuio.REPO / "results"
 
@@ -42,29 +43,37 @@ def write_csv(res, path):
     print(f"wrote {path}")
 
 
-def controller_run(fmu=fmuio.CTRL_FMU, t_end=40.0):
+def controller_run(fmu=fmuio.CTRL_FMU, t_end=40.0, lag=0.3, law=None):
+    """Controller alone: x(t) = x_ref(t - lag), a cylinder that follows the path 0.3 s late."""
     t = np.arange(0.0, t_end + 1e-9, 0.01)
-    # x(t): hold at 0.52 m then retract at 0.03 m/s starting 0.3 s late (it stops at 0.06 m).
-    x = np.clip(0.52 - 0.03 * np.maximum(t - 2.3, 0.0), 0.06, 0.52)
-    sig = np.array(list(zip(t, x)), dtype=[("time", np.float64), ("x", np.float64)])
+    x = np.array([reference.DEFAULT(max(ti - lag, 0.0))[0] for ti in t])
+    sig = fmuio.input_signal(fmu, t, x=x)
     out = ["u", "x_ref", "v_ref", "e", "u_ff", "u_fb", "z_ff_pos", "z_ff_neg"]
-    res = simulate_fmu(str(fmu), start_time=0.0, stop_time=t_end, output_interval=1e-3, input=sig, output=out)
-    print(f"controller alone: {len(res)} samples, u in [{res['u'].min():.4f}, {res['u'].max():.4f}], "
-          f"|e| max {1e3 * np.abs(res['e']).max():.2f} mm, z_ff_neg final {res['z_ff_neg'][-1]:.4f} s/m")
+    sv = {} if law is None else {"law": law}
+    res = simulate_fmu(str(fmu), start_time=0.0, stop_time=t_end, output_interval=1e-3, input=sig, output=out,
+                       start_values=sv)
+    print(f"controller alone (law {law or 'default'}, x lags x_ref by {lag} s): {len(res)} samples, u in [{res['u'].min():.4f}, "
+          f"{res['u'].max():.4f}], |e| max {1e3 * np.abs(res['e']).max():.2f} mm (v_max*lag = "
+          f"{1e3 * reference.DEFAULT.v_max * lag:.1f} mm), z_ff_pos {res['z_ff_pos'][-1]:.4f}, "
+          f"z_ff_neg {res['z_ff_neg'][-1]:.4f} s/m after {t_end:g} s")
     if not np.all(np.isfinite(res["u"])):
         raise RuntimeError("controller output u is not finite")
     return res
 
 
 def plant_run(fmu=fmuio.PLANT_FMU, t_end=30.0):
+    """Plant alone, open loop: u = 0 (2 s), -0.5 (10 s), 0 (3 s), +0.5 (10 s), 0 (5 s)."""
     seg = [(0.0, 0.0), (2.0, -0.5), (12.0, 0.0), (15.0, 0.5), (25.0, 0.0)]
-    rows = []
+    times, values = [], []
     for k, (t0, u) in enumerate(seg):
-        if k > 0:
-            rows.append((t0, seg[k - 1][1]))  # step at t0: value before, then after
-        rows.append((t0, u))
-    rows.append((t_end, seg[-1][1]))
-    sig = np.array(rows, dtype=[("time", np.float64), ("u", np.float64)])
+        if k > 0:  # a step at t0: the value before, then the value after
+            times.append(t0)
+            values.append(seg[k - 1][1])
+        times.append(t0)
+        values.append(u)
+    times.append(t_end)
+    values.append(seg[-1][1])
+    sig = fmuio.input_signal(fmu, times, u=np.array(values))
     out = ["x", "v", "p_A", "p_B", "p_A1", "p_B1", "u_s", "Q_in"]
     res = simulate_fmu(str(fmu), start_time=0.0, stop_time=t_end, output_interval=0.01, input=sig, output=out)
     t, x = res["time"], res["x"]
@@ -87,6 +96,7 @@ def main(argv=None):
     a = ap.parse_args(argv)
     bad = validate([fmuio.CTRL_FMU, fmuio.PLANT_FMU])
     write_csv(controller_run(), a.out / "standalone_controller.csv")
+    write_csv(controller_run(law=1), a.out / "standalone_controller_fixed.csv")
     write_csv(plant_run(), a.out / "standalone_plant.csv")
     if bad:
         print(f"FAILED: {bad} validation problem(s)")

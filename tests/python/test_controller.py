@@ -16,6 +16,9 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.model_description import read_model_description
 
+import fmuio
+from reference import Path
+
 H = 1e-3
 T_END = 4.0
 # Spec defaults (plant spec §6.1/§6.2, paper Tables 1, 4).
@@ -27,30 +30,7 @@ Q_MAX = 40e-3 / 60
 OUTPUTS = ["u", "x_ref", "v_ref", "e", "u_ff", "u_fb", "z_ff_pos", "z_ff_neg"]
 
 
-def reference(t):
-    """x_ref, v_ref of the trapezoidal path (spec §6.1), retracting first."""
-    D = X_HI - X_LO
-    a = V_MAX / T_RAMP
-    tm = D / V_MAX + T_RAMP
-    period = 2 * (tm + T_DWELL)
-    if t < T_HOLD:
-        return X_HI, 0.0
-    c = (t - T_HOLD) % period
-    if c < tm:
-        sigma, start, tau = -1.0, X_HI, c
-    elif c < tm + T_DWELL:
-        return X_LO, 0.0
-    elif c < 2 * tm + T_DWELL:
-        sigma, start, tau = 1.0, X_LO, c - tm - T_DWELL
-    else:
-        return X_HI, 0.0
-    if tau < T_RAMP:
-        v, d = a * tau, 0.5 * a * tau**2
-    elif tau < tm - T_RAMP:
-        v, d = V_MAX, 0.5 * a * T_RAMP**2 + V_MAX * (tau - T_RAMP)
-    else:
-        v, d = a * (tm - tau), D - 0.5 * a * (tm - tau) ** 2
-    return start + sigma * d, sigma * v
+reference = Path(X_HI, X_LO, V_MAX, T_RAMP, T_DWELL, T_HOLD)  # spec §6.1 formulas, in scripts/
 
 
 def x_input(t):
@@ -101,7 +81,7 @@ def hand_controller(law, z_pos0, z_neg0, deadband=None):
 def run_fmu(path, start_values):
     t = np.arange(0.0, T_END + 1e-9, 0.1)
     t = np.union1d(t, [2.2])
-    sig = np.array([(ti, x_input(ti)) for ti in t], dtype=[("time", np.float64), ("x", np.float64)])
+    sig = fmuio.input_signal(path, t, x=np.array([x_input(ti) for ti in t]))
     return simulate_fmu(str(path), start_time=0.0, stop_time=T_END, output_interval=H, input=sig,
                         output=OUTPUTS, start_values=start_values)
 

@@ -12,7 +12,8 @@ import math
 import numpy as np
 import pytest
 from fmpy import simulate_fmu
-from fmpy.model_description import read_model_description
+
+import fmuio
 
 A = math.pi * 0.15**2 / 4  # piston area (paper Table 1)
 A_A = math.pi * (0.15**2 - 0.10**2) / 4  # annulus area
@@ -23,12 +24,7 @@ DT = 0.01
 
 def plant_input(path, t_end, u):
     """Structured input array: u constant, the other inputs at their declared start values."""
-    md = read_model_description(str(path))
-    inputs = [v for v in md.modelVariables if v.causality == "input"]
-    names = [v.name for v in inputs]
-    vals = [u if v.name == "u" else float(v.start) for v in inputs]
-    dtype = [("time", np.float64)] + [(n, np.float64) for n in names]
-    return np.array([(0.0, *vals), (t_end, *vals)], dtype=dtype)
+    return fmuio.input_signal(path, [0.0, t_end], u=u)
 
 
 def run(path, t_end, u, **start_values):

@@ -1,7 +1,7 @@
 """fmpy.validate_fmu finds no problem in either FMU, and the declared interfaces are complete."""
 
 import pytest
-from fmpy import validate_fmu
+from fmpy.validation import validate_fmu
 from fmpy.model_description import read_model_description
 
 CTRL_OUTPUTS = {"u", "x_ref", "v_ref", "e", "u_ff", "u_fb", "z_ff_pos", "z_ff_neg"}
