@@ -400,8 +400,8 @@ pub fn compensator(
         }
         let step = (wn - w).abs();
         w = wn;
-        // After a Halley step of relative size r the error is ~ r^3 w: r < 2e-3 leaves < 1e-8 w.
-        if step <= 2e-3 * w || step < 1e-6 || hi - lo < 1e-6 {
+        // After a Halley step of relative size r the error is ~ r^3 w: r < 1e-4 leaves ~1e-12 w.
+        if step <= 1e-4 * w || step < 1e-6 || hi - lo < 1e-6 {
             break;
         }
     }

@@ -1,0 +1,394 @@
+//! Numerics, FMU-state and parameter handling of the plant model (Rust API, no C).
+
+use fmi::{Access, Causality, Model, ModelError, NoLog, Setter};
+use knuckle::plant::scenario::{run_closed_loop, FixedGain, Path};
+use knuckle::plant::KnuckleCylinder;
+
+/// Nominal fixed-gain closed loop; returns (x trace at every step, RMS error over [t_from, t_end]).
+fn closed_loop(h_int: f64, dt: f64, t_end: f64, t_from: f64) -> (Vec<f64>, f64) {
+    let mut m = KnuckleCylinder::default();
+    m.p.h_int = h_int;
+    let ctrl = FixedGain::nominal(&m);
+    let (mut xs, mut se2, mut n) = (Vec::new(), 0.0, 0usize);
+    run_closed_loop(&mut m, &Path::default(), &ctrl, t_end, dt, |s, m| {
+        xs.push(m.out.x);
+        if s.t >= t_from {
+            se2 += (s.x_ref - m.out.x).powi(2);
+            n += 1;
+        }
+    })
+    .unwrap();
+    (xs, (se2 / n as f64).sqrt())
+}
+
+// ---------------------------------------------------------------------------------------- §8.13
+#[test]
+fn step_size_convergence() {
+    let h = KnuckleCylinder::default().p.h_int;
+    let (x1, rms1) = closed_loop(h, 1e-3, 60.0, 10.0);
+    let (x4, rms4) = closed_loop(h / 4.0, 1e-3, 60.0, 10.0);
+    let dx = x1
+        .iter()
+        .zip(&x4)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    let drms = (rms1 / rms4 - 1.0).abs();
+    println!(
+        "h_int {h:e} vs {:e}: max |dx| {:.3e} m, RMS {:.5} vs {:.5} mm ({:.2e} rel)",
+        h / 4.0,
+        dx,
+        rms1 * 1e3,
+        rms4 * 1e3,
+        drms
+    );
+    assert!(rms1 > 1e-3 && rms1 < 4e-3, "RMS {rms1}");
+    assert!(dx < 0.05e-3, "max |dx| {dx}");
+    assert!(drms < 1e-3, "RMS differs by {drms}");
+    // communication step 1 ms vs 10 ms (controller sample time): < 5 % in RMS
+    let (_, rms10) = closed_loop(h, 1e-2, 60.0, 10.0);
+    println!("T_s 10 ms: RMS {:.4} mm", rms10 * 1e3);
+    assert!(
+        (rms10 / rms1 - 1.0).abs() < 0.05,
+        "RMS 10 ms {rms10} vs 1 ms {rms1}"
+    );
+}
+
+#[test]
+fn communication_step_is_split_into_equal_substeps() {
+    let mut a = KnuckleCylinder::default();
+    a.initialize(0.0, &mut NoLog).unwrap();
+    a.inp.u = 0.7;
+    let mut b = a.clone();
+    // 10 ms = 40 substeps of 0.25 ms; 4 x 2.5 ms = 4 x 10 substeps of the same size.
+    a.do_step(0.0, 0.01, &mut NoLog).unwrap();
+    for i in 0..4 {
+        b.do_step(i as f64 * 2.5e-3, 2.5e-3, &mut NoLog).unwrap();
+    }
+    for (ya, yb) in a.state().iter().zip(b.state()) {
+        assert!((ya - yb).abs() <= 1e-12 * ya.abs().max(1.0), "{ya} vs {yb}");
+    }
+    assert!(a.out.u_s > 0.05, "spool did not move");
+    // a step that is not a multiple of h_int uses ceil(h/h_int) smaller substeps: 0.6 ms -> 3
+    // substeps of 0.2 ms, which differs from 2 substeps of 0.3 ms (another discretisation) but
+    // only at the integration error level
+    let mut c = a.clone();
+    let mut d = a.clone();
+    c.do_step(0.01, 6e-4, &mut NoLog).unwrap();
+    d.p.h_int = 3e-4;
+    d.do_step(0.01, 6e-4, &mut NoLog).unwrap();
+    let dx = (c.out.x - d.out.x).abs();
+    assert!(dx < 1e-9 && c.state() != d.state(), "dx {dx}");
+}
+
+#[test]
+fn fmu_state_clone_and_serde_round_trip_continue_identically() {
+    let mut m = KnuckleCylinder::default();
+    m.initialize(0.0, &mut NoLog).unwrap();
+    m.inp.u = -0.4;
+    for i in 0..500 {
+        m.do_step(i as f64 * 1e-3, 1e-3, &mut NoLog).unwrap();
+    }
+    let snapshot = m.clone();
+    let bytes = postcard_like_roundtrip(&m);
+    for i in 500..1500 {
+        m.do_step(i as f64 * 1e-3, 1e-3, &mut NoLog).unwrap();
+    }
+    for mut r in [snapshot, bytes] {
+        for i in 500..1500 {
+            r.do_step(i as f64 * 1e-3, 1e-3, &mut NoLog).unwrap();
+        }
+        assert_eq!(r.state(), m.state());
+        assert_eq!(r.out, m.out);
+    }
+    assert!(m.out.x < 0.5, "did not move");
+}
+
+/// Round trip through the FMI layer's own FMU-state encoding (postcard + checksum).
+fn postcard_like_roundtrip(m: &KnuckleCylinder) -> KnuckleCylinder {
+    let core = fmi::instance::Core {
+        model: m.clone(),
+        state: fmi::state::MachineState::StepComplete,
+        time: m.time(),
+        start_time: 0.0,
+        stop_time: None,
+        last_successful_time: m.time(),
+        initialized: true,
+    };
+    let bytes = fmi::snapshot::serialize("plant-test", &core).unwrap();
+    println!("serialized FMU state: {} bytes", bytes.len());
+    fmi::snapshot::deserialize::<KnuckleCylinder>("plant-test", &bytes)
+        .unwrap()
+        .model
+}
+
+#[test]
+fn blow_up_returns_error_and_keeps_previous_state() {
+    let mut m = KnuckleCylinder::default();
+    // A 1 g boom: the hydraulic-mechanical mode (~5e4 rad/s) leaves the RK4 stability region
+    // at h_int = 0.25 ms and grows without bound
+    m.p.m_k = 1e-3;
+    m.p.i_cm = 1e-3;
+    m.initialize(0.0, &mut NoLog).unwrap();
+    m.inp.u = 1.0;
+    let mut t = 0.0;
+    let mut err = None;
+    let mut before = m.clone();
+    for _ in 0..20_000 {
+        before = m.clone();
+        match m.do_step(t, 1e-3, &mut NoLog) {
+            Ok(()) => t += 1e-3,
+            Err(e) => {
+                err = Some(e);
+                break;
+            }
+        }
+    }
+    let e = err.expect("no blow-up detected");
+    assert!(matches!(e, ModelError::Error(_)), "{e:?}");
+    assert!(e.message().contains("blow-up"), "{}", e.message());
+    // state and outputs unchanged by the failed step, and finite
+    assert_eq!(m.state(), before.state());
+    assert_eq!(m.out, before.out);
+    assert!(m.state().iter().all(|v| v.is_finite()));
+    for v in KnuckleCylinder::variables() {
+        if let Access::Real(get, _) = v.access {
+            assert!(get(&m).is_finite(), "{} is not finite", v.name);
+        }
+    }
+}
+
+#[test]
+fn do_step_rejects_bad_step_and_uninitialised_use() {
+    let mut m = KnuckleCylinder::default();
+    assert!(matches!(
+        m.do_step(0.0, 1e-3, &mut NoLog),
+        Err(ModelError::Error(_))
+    ));
+    m.initialize(0.0, &mut NoLog).unwrap();
+    for h in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+        assert!(m.do_step(0.0, h, &mut NoLog).is_err(), "h = {h}");
+    }
+    assert!(KnuckleCylinder::info().max_communication_step >= 0.01);
+}
+
+#[test]
+fn instance_is_small() {
+    let size = std::mem::size_of::<KnuckleCylinder>();
+    println!("size_of::<KnuckleCylinder>() = {size} bytes (no heap)");
+    assert!(size < 100 * 1024);
+}
+
+// ------------------------------------------------------------------------------ parameters, vars
+
+fn init_with(set: impl Fn(&mut KnuckleCylinder)) -> Result<(), ModelError> {
+    let mut m = KnuckleCylinder::default();
+    set(&mut m);
+    m.initialize(0.0, &mut NoLog)
+}
+
+#[test]
+fn invalid_parameters_are_refused_naming_the_parameter() {
+    type Case = (&'static str, fn(&mut KnuckleCylinder));
+    let cases: &[Case] = &[
+        ("D_p", |m| m.p.d_p = 0.0),
+        ("D_p", |m| m.p.d_p = -0.15),
+        ("D_r", |m| m.p.d_r = 0.15),
+        ("D_r", |m| m.p.d_r = 0.2),
+        ("D_r", |m| m.p.d_r = 0.0),
+        ("V_A0", |m| m.p.v_a0 = 0.0),
+        ("V_B0", |m| m.p.v_b0 = -1e-3),
+        ("V_A1", |m| m.p.v_a1 = 0.0),
+        ("V_B1", |m| m.p.v_b1 = f64::NAN),
+        ("beta_c", |m| m.p.beta_c = 0.0),
+        ("beta_h", |m| m.p.beta_h = -1e9),
+        ("tau_s", |m| m.p.tau_s = 0.0),
+        ("tau_cb", |m| m.p.tau_cb = -0.2),
+        ("stroke", |m| m.p.stroke = 0.0),
+        ("stroke", |m| m.p.stroke = 1.0),
+        ("x0", |m| m.p.x0 = -0.01),
+        ("x0", |m| m.p.x0 = 0.61),
+        ("x0", |m| m.p.x0 = f64::INFINITY),
+        ("h_int", |m| m.p.h_int = 0.0),
+        ("h_int", |m| m.p.h_int = -1e-4),
+        ("h_int", |m| m.p.h_int = 0.1),
+        ("h_int", |m| m.p.h_int = f64::NAN),
+        ("m_k", |m| m.p.m_k = f64::INFINITY),
+        ("m_k", |m| m.p.m_k = 0.0),
+        ("Q_max", |m| m.p.q_max = 0.0),
+        ("p_set", |m| m.p.p_set = 0.0),
+        ("dp_pc", |m| m.p.dp_pc = 0.0),
+        ("dp_pc", |m| m.p.dp_pc = 20e5),
+        ("k_pc", |m| m.p.k_pc = 0.0),
+        ("dp_cb", |m| m.p.dp_cb = 0.0),
+        ("dp_ch", |m| m.p.dp_ch = 0.0),
+        ("p_lam", |m| m.p.p_lam = 0.0),
+        ("v_s", |m| m.p.v_s = 0.0),
+        ("K_out", |m| m.p.k_out = -0.1),
+        ("K_in", |m| m.p.k_in = f64::NAN),
+        ("u_db_pos_pl", |m| m.p.u_db_pos_pl = 1.0),
+        ("u_db_pos_pl", |m| m.p.u_db_pos_pl = -0.1),
+        ("u_db_neg_pl", |m| m.p.u_db_neg_pl = -1.0),
+        ("u_db_neg_pl", |m| m.p.u_db_neg_pl = 0.2),
+        ("L_min", |m| m.p.l_min = 1.2),
+        ("r_b", |m| m.p.r_b = 0.0),
+        ("r_r", |m| m.p.r_r = -0.4),
+        ("F_c", |m| m.p.f_c = -1.0),
+        ("psi", |m| m.p.psi = -3.0),
+        ("G_bl", |m| m.p.g_bl = -1e-13),
+        ("p_hold0", |m| m.p.p_hold0 = -1e5),
+    ];
+    for (name, set) in cases {
+        match init_with(set) {
+            Err(ModelError::Error(msg)) => {
+                assert!(
+                    msg.contains(name),
+                    "case {name}: message '{msg}' does not name it"
+                )
+            }
+            other => panic!("case {name}: expected Err, got {other:?}"),
+        }
+    }
+    // the defaults and the lab knobs of §7 are valid
+    init_with(|_| {}).unwrap();
+    init_with(|m| {
+        m.p.k_out = 0.88;
+        m.p.k_in = 1.2;
+        m.p.u_db_pos_pl = 0.23;
+        m.p.u_db_neg_pl = -0.29;
+    })
+    .unwrap();
+}
+
+#[test]
+fn variables_are_unique_consistent_and_bound_to_their_own_fields() {
+    let vars = KnuckleCylinder::variables();
+    let units: Vec<_> = KnuckleCylinder::units();
+    let mut names = std::collections::HashSet::new();
+    for v in &vars {
+        assert!(names.insert(v.name), "duplicate {}", v.name);
+        let ok = v.name.chars().next().unwrap().is_ascii_alphabetic()
+            && v.name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_');
+        assert!(ok, "not an identifier: {}", v.name);
+        assert!(!v.description.is_empty(), "{} has no description", v.name);
+        let unit = v.unit.unwrap_or_else(|| panic!("{} has no unit", v.name));
+        let u = units
+            .iter()
+            .find(|u| u.name == unit)
+            .unwrap_or_else(|| panic!("unit {unit} of {} not declared", v.name));
+        if let Some(du) = v.display_unit {
+            assert!(
+                u.display_units.iter().any(|d| d.name == du),
+                "{}: display unit {du} not in {unit}",
+                v.name
+            );
+        }
+        if v.causality == Causality::Output {
+            assert!(v.depends_on.is_empty(), "{} has direct feedthrough", v.name);
+        }
+    }
+    // every declared unit is used
+    for u in &units {
+        assert!(
+            vars.iter().any(|v| v.unit == Some(u.name.as_str())),
+            "unit {} unused",
+            u.name
+        );
+    }
+    for required in [
+        "u",
+        "p_s",
+        "F_ext",
+        "M_ext",
+        "x",
+        "v",
+        "beta",
+        "omega",
+        "p_A",
+        "p_B",
+        "p_A1",
+        "p_B1",
+        "p_P",
+        "p_load",
+        "F_cyl",
+        "u_s",
+        "u_cbv_a",
+        "u_cbv_b",
+        "u_pc",
+        "Q_in",
+        "m_k",
+        "I_cm",
+        "r_c",
+        "D_p",
+        "D_r",
+        "V_A0",
+        "beta_c",
+        "p_set",
+        "dp_pc",
+        "k_pc",
+        "tau_s",
+        "psi",
+        "p_cr_a",
+        "dp_cb",
+        "tau_cb",
+        "stroke",
+        "K_out",
+        "K_in",
+        "u_db_pos_pl",
+        "u_db_neg_pl",
+        "x0",
+        "h_int",
+        "A",
+        "A_a",
+        "I_K",
+        "k_PA",
+    ] {
+        assert!(names.contains(required), "missing variable {required}");
+    }
+    // Setting every settable Real to a distinct value and reading all back proves that no two
+    // variables share a field and every getter reads the field its setter writes.
+    let mut m = KnuckleCylinder::default();
+    let settable: Vec<_> = vars
+        .iter()
+        .filter(|v| matches!(v.causality, Causality::Parameter | Causality::Input))
+        .collect();
+    for (i, v) in settable.iter().enumerate() {
+        if let Access::Real(_, Setter::Plain(set)) = v.access {
+            set(&mut m, 1000.0 + i as f64);
+        } else {
+            panic!("{} is not a plain Real", v.name);
+        }
+    }
+    for (i, v) in settable.iter().enumerate() {
+        if let Access::Real(get, _) = v.access {
+            assert_eq!(get(&m), 1000.0 + i as f64, "{} reads another field", v.name);
+        }
+    }
+    // start values (from Default) are the spec defaults for a sample
+    let d = KnuckleCylinder::default();
+    let get = |name: &str| {
+        let v = vars.iter().find(|v| v.name == name).unwrap();
+        match v.access {
+            Access::Real(g, _) => g(&d),
+            _ => unreachable!(),
+        }
+    };
+    assert_eq!(get("p_s"), 200e5);
+    assert_eq!(get("u"), 0.0);
+    assert_eq!(get("x0"), 0.52);
+    assert_eq!(get("Q_max"), 40e-3 / 60.0);
+    assert!((get("A") - 0.0176715).abs() < 1e-7);
+    assert!((get("A_a") - 0.0098175).abs() < 1e-7);
+    assert!((get("I_K") - 2760.6).abs() < 0.1);
+    assert!((get("k_PA") - 6.6667e-7).abs() < 1e-10);
+    assert!(
+        (get("x") - 0.52).abs() < 1e-12,
+        "outputs of the default instance are the equilibrium"
+    );
+    // calculate() follows parameter changes
+    let mut m = KnuckleCylinder::default();
+    m.p.d_p = 0.2;
+    m.calculate();
+    assert!((m.d.a - std::f64::consts::PI * 0.01).abs() < 1e-12);
+}
