@@ -114,7 +114,7 @@ def fig_u(d, path, title, t0=800.0, t1=880.0):
     ax.set_ylabel("control signal [-]")
     ax.set_title(title)
     ax.grid(alpha=0.3)
-    ax.legend(loc="upper right")
+    ax.legend(loc="best", framealpha=0.9)
     save(fig, path)
 
 
@@ -135,19 +135,19 @@ def fig_compare(fixed, adaptive, path, title, t0=790.0, t1=830.0, band=BAND_MM):
 
 def fig_robustness(runs, path):
     fig, ax = plt.subplots(figsize=(8, 4))
-    for lab, style in (("nominal_mit_differential", "-"), ("nominal_mit_differential_jacobi_1ms", "--"),
-                       ("nominal_mit_differential_gs_10ms", ":")):
-        d = load(runs, lab)
+    cases = (("", "-", "Gauss-Seidel 1 ms"), ("_jacobi_1ms", "--", "Jacobi 1 ms"),
+             ("_gs_10ms", ":", "Gauss-Seidel 10 ms"), ("_jacobi_10ms", "-.", "Jacobi 10 ms"))
+    for suffix, style, lab in cases:
+        d = load(runs, "nominal_mit_differential" + suffix)
         if d is None:
             continue
         m = (d["time"] >= 800) & (d["time"] <= 840)
-        ax.plot(d["time"][m], 1e3 * d["e_pos"][m], style, label=lab.replace("nominal_mit_differential", "MIT GS 1 ms")
-                .replace("MIT GS 1 ms_jacobi_1ms", "MIT Jacobi 1 ms").replace("MIT GS 1 ms_gs_10ms", "MIT GS 10 ms"))
+        ax.plot(d["time"][m], 1e3 * d["e_pos"][m], style, label=lab)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("position error [mm]")
     ax.set_title("Coupling scheme and communication step (nominal, differential MIT)")
     ax.grid(alpha=0.3)
-    ax.legend(loc="upper right")
+    ax.legend(loc="best", framealpha=0.9)
     save(fig, path)
 
 

@@ -7,8 +7,8 @@ sign_sign_differential and, for comparison, the single-state mit and sign_sign (
 * ``lab``: plant K_out = 0.88, K_in = 1.20, plant deadband +0.23/-0.29; controller deadband
   compensation on with +0.21/-0.31 (paper Table 4).
 
-Robustness (nominal, fixed and mit_differential): Gauss-Seidel vs Jacobi at 1 ms and 1 ms vs
-10 ms (Gauss-Seidel); relative differences of the RMS error.
+Robustness (nominal, fixed and mit_differential): Gauss-Seidel vs Jacobi and 1 ms vs 10 ms
+(each relative to Gauss-Seidel at 1 ms); relative differences of the RMS error.
 
 Outputs under results/: metrics.csv, metrics.json, metrics.md, robustness.{csv,json,md},
 runs/<scenario>_<law>.csv (10 ms decimated records) and runs/*.npz (for the figures).
@@ -201,6 +201,8 @@ def main(argv=None):
                                            label=f"nominal_{law}_jacobi_1ms", out_dir=a.out, window=window))
                 rob_specs.append(make_spec("nominal", law, a.t_end, 10 * a.h,
                                            label=f"nominal_{law}_gs_10ms", out_dir=a.out, window=window))
+                rob_specs.append(make_spec("nominal", law, a.t_end, 10 * a.h, scheme="jacobi",
+                                           label=f"nominal_{law}_jacobi_10ms", out_dir=a.out, window=window))
     (a.out / "runs").mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     all_rows = run_jobs(specs + rob_specs, a.workers)
