@@ -155,8 +155,8 @@ fn compensator_solution_is_the_root() {
             );
             assert!((s.q - kv * d_ref.sqrt()).abs() <= 1e-9 * s.q.max(1e-12));
             // warm start from a perturbed hint gives the same root
-            if s.w.is_finite() {
-                for hint in [0.5 * s.w, s.w * 1.01, 0.999 * dp_pc] {
+            if s.s.is_finite() {
+                for hint in [s.s * 0.999, s.s * 1.001, (p_set - 0.999 * dp_pc).sqrt()] {
                     let s2 = compensator(ps_rel, kv, p_set, dp_pc, k_pc * k_pc, hint);
                     assert!(
                         (s2.dp_meter - s.dp_meter).abs() < 1e-4,

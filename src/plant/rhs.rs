@@ -254,8 +254,8 @@ pub struct Eval {
     pub p_load: f64,
     pub p_p: f64,
     pub u_pc: f64,
-    /// Compensator droop variable (warm start for the next solve), NaN if not iterated.
-    pub pc_w: f64,
+    /// sqrt of the metering drop (warm start for the next compensator solve), NaN if not iterated.
+    pub pc_s: f64,
     pub q_pa: f64,
     pub q_pb: f64,
     pub q_at: f64,
@@ -298,9 +298,9 @@ fn clamp01(v: f64) -> f64 {
 /// Result of the compensator solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PcSolution {
-    /// Compensator droop variable w = p_set - dp_meter (the Newton/Halley unknown; a warm start
-    /// for the next solve). NaN when the root was found without iteration.
-    pub w: f64,
+    /// s = sqrt(dp_meter), the Halley unknown (a warm start for the next solve). NaN when the
+    /// root was found without iteration.
+    pub s: f64,
     /// Metering pressure drop p_P - p_load [Pa].
     pub dp_meter: f64,
     /// Compensator opening u_pc in [0, 1].
@@ -335,7 +335,7 @@ pub fn compensator(
     if ps_rel <= 0.0 {
         // Load at or above supply: built-in load-hold check, no flow, p_P = p_s.
         return PcSolution {
-            w: f64::NAN,
+            s: f64::NAN,
             dp_meter: ps_rel,
             u_pc: 1.0,
             q: 0.0,
@@ -345,7 +345,7 @@ pub fn compensator(
     if kv <= 0.0 {
         let d = ps_rel.min(p_set);
         return PcSolution {
-            w: f64::NAN,
+            s: f64::NAN,
             dp_meter: d,
             u_pc: clamp01((p_set - d) / dp_pc),
             q: 0.0,
@@ -357,60 +357,72 @@ pub fn compensator(
     if kpc2 * ps_rel <= (p_set - dp_pc) * (kpc2 + kv2) {
         let d_open = kpc2 * ps_rel / (kpc2 + kv2);
         return PcSolution {
-            w: f64::NAN,
+            s: f64::NAN,
             dp_meter: d_open,
             u_pc: 1.0,
             q: kv * d_open.sqrt(),
             iters: 0,
         };
     }
-    let a = ps_rel - p_set;
     let c = kv2 * dp_pc * dp_pc / kpc2;
-    let cp = c * p_set;
-    let mut lo = (-a).max(0.0);
-    let mut hi = dp_pc;
-    let mut w = if hint > lo && hint < hi {
+    // Unknown: s = sqrt(d), so that Q = kv s needs no square root. With t = s^2, P = p_set - t,
+    // R = ps_rel - t: F(t) = P^2 R - c t = 0, decreasing in t on the bracket
+    // [p_set - dp_pc, min(p_set, ps_rel)] (F > 0 at the left end: not fully open).
+    let mut t_lo = p_set - dp_pc;
+    let mut t_hi = ps_rel.min(p_set);
+    let mut s = if hint > 0.0 && hint * hint > t_lo && hint * hint < t_hi {
         // Warm start from the previous solve (the caller's previous RK stage).
         hint
     } else {
-        let ap = a.max(0.0);
-        // Root of ap w^2 + c w - c p_set (stable form).
+        // Cold start: root of a+ w^2 + c w - c p_set (w = p_set - t, the cubic without w^3).
+        let ap = (ps_rel - p_set).max(0.0);
+        let cp = c * p_set;
         let w0 = 2.0 * cp / (c + (c * c + 4.0 * ap * cp).sqrt());
-        if w0 > lo && w0 < hi {
-            w0
+        let t0 = p_set - w0;
+        if t0 > t_lo && t0 < t_hi {
+            t0.sqrt()
         } else {
-            0.5 * (lo + hi)
+            (0.5 * (t_lo + t_hi)).sqrt()
         }
     };
     let mut iters = 0;
     while iters < 40 {
         iters += 1;
-        let f = ((w + a) * w + c) * w - cp;
+        let t = s * s;
+        let p = p_set - t;
+        let r = ps_rel - t;
+        let f = p * p * r - c * t;
         if f > 0.0 {
-            hi = w;
+            t_lo = t;
         } else {
-            lo = w;
+            t_hi = t;
         }
-        // Halley step (cubic convergence): w - 2 f f' / (2 f'^2 - f f'').
-        let fp = (3.0 * w + 2.0 * a) * w + c;
-        let fpp = 6.0 * w + 2.0 * a;
-        let mut wn = w - 2.0 * f * fp / (2.0 * fp * fp - f * fpp);
-        if !(wn > lo && wn < hi) {
-            wn = 0.5 * (lo + hi);
+        // Halley step in s (cubic convergence): s - 2 F F' / (2 F'^2 - F F''), with
+        // F' = 2 s F_t, F'' = 2 F_t + 4 t F_tt, F_t = -(2 P R + P^2 + c), F_tt = 2 R + 4 P.
+        let f_t = -(2.0 * p * r + p * p + c);
+        let fp = 2.0 * s * f_t;
+        let fpp = 2.0 * f_t + 4.0 * t * (2.0 * r + 4.0 * p);
+        let mut sn = s - 2.0 * f * fp / (2.0 * fp * fp - f * fpp);
+        let mut tn = sn * sn;
+        if !(sn > 0.0 && tn > t_lo && tn < t_hi) {
+            tn = 0.5 * (t_lo + t_hi);
+            sn = tn.sqrt();
         }
-        let step = (wn - w).abs();
-        w = wn;
-        // After a Halley step of relative size r the error is ~ r^3 w: r < 1e-4 leaves ~1e-12 w.
-        if step <= 1e-4 * w || step < 1e-6 || hi - lo < 1e-6 {
+        let step = (tn - t).abs();
+        s = sn;
+        // After a Halley step of relative size r (in w = p_set - t) the error is ~ r^3 w:
+        // r < 1e-4 leaves ~1e-12 w.
+        if step <= 1e-4 * (p_set - tn) || step < 1e-6 || t_hi - t_lo < 1e-6 {
             break;
         }
     }
-    let d = p_set - w;
+    let d = s * s;
+    let w = p_set - d;
     PcSolution {
-        w,
+        s,
         dp_meter: d,
         u_pc: w / dp_pc,
-        q: kv * d.sqrt(),
+        q: kv * s,
         iters,
     }
 }
@@ -571,7 +583,7 @@ impl Consts {
             p_load,
             p_p,
             u_pc: pc.u_pc,
-            pc_w: pc.w,
+            pc_s: pc.s,
             q_pa,
             q_pb,
             q_at,
@@ -621,19 +633,19 @@ impl Consts {
         for i in 0..NY {
             t[i] = y[i] + 0.5 * h * k1[i];
         }
-        let e2 = self.eval_hinted(&t, inp, e1.pc_w);
+        let e2 = self.eval_hinted(&t, inp, e1.pc_s);
         let k2 = e2.dy;
         for i in 0..NY {
             t[i] = y[i] + 0.5 * h * k2[i];
         }
-        let e3 = self.eval_hinted(&t, inp, e2.pc_w);
+        let e3 = self.eval_hinted(&t, inp, e2.pc_s);
         let k3 = e3.dy;
         for i in 0..NY {
             t[i] = y[i] + h * k3[i];
         }
-        let e4 = self.eval_hinted(&t, inp, e3.pc_w);
+        let e4 = self.eval_hinted(&t, inp, e3.pc_s);
         let k4 = e4.dy;
-        *hint = e4.pc_w;
+        *hint = e4.pc_s;
         let h6 = h / 6.0;
         for i in 0..NY {
             y[i] += h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);

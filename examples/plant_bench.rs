@@ -1,0 +1,264 @@
+//! Speed benchmark of the KnuckleCylinder plant: the nominal closed loop (§6.1 path, simple
+//! fixed-gain controller u = kp e + k_ff v_ref) over 1000 s, once calling the Rust model
+//! directly and once through the FMI 2.0 C ABI of the shared library (dlopen), at 1 ms and
+//! 10 ms communication steps.
+//!
+//! ```text
+//! cargo build --release -p knuckle-cylinder-fmu
+//! cargo run --release --example plant_bench [-- path/to/libknuckle_cylinder.so [t_end]]
+//! ```
+//! The default library path is `$CARGO_TARGET_DIR/release/libknuckle_cylinder.so` (or
+//! `target/release/...`). The unsafe code here is the importer side of the C ABI only.
+
+use fmi::abi::{fmi2CallbackFunctions, fmi2CallbackLogger, fmi2Component, fmi2Status};
+use fmi::{Access, Model, NoLog};
+use knuckle::plant::scenario::{FixedGain, Path};
+use knuckle::plant::KnuckleCylinder;
+use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
+use std::time::Instant;
+
+type Instantiate = unsafe extern "C" fn(
+    *const c_char,
+    c_int,
+    *const c_char,
+    *const c_char,
+    *const fmi2CallbackFunctions,
+    c_int,
+    c_int,
+) -> fmi2Component;
+type Setup = unsafe extern "C" fn(fmi2Component, c_int, f64, f64, c_int, f64) -> fmi2Status;
+type Unary = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
+type Free = unsafe extern "C" fn(fmi2Component);
+type SetReal = unsafe extern "C" fn(fmi2Component, *const c_uint, usize, *const f64) -> fmi2Status;
+type GetReal = unsafe extern "C" fn(fmi2Component, *const c_uint, usize, *mut f64) -> fmi2Status;
+type DoStep = unsafe extern "C" fn(fmi2Component, f64, f64, c_int) -> fmi2Status;
+
+/// Logger with the fixed arguments only (the variadic tail is not read; on x86-64 SysV a
+/// non-variadic callee is call-compatible).
+unsafe extern "C" fn logger(
+    _env: *mut c_void,
+    name: *const c_char,
+    status: fmi2Status,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    let s = |p: *const c_char| {
+        if p.is_null() {
+            String::new()
+        } else {
+            // SAFETY: the FMU passes NUL-terminated strings.
+            unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+        }
+    };
+    eprintln!("[{}] {status} {}: {}", s(name), s(category), s(message));
+}
+
+struct Api {
+    instantiate: Instantiate,
+    setup: Setup,
+    enter_init: Unary,
+    exit_init: Unary,
+    terminate: Unary,
+    free: Free,
+    set_real: SetReal,
+    get_real: GetReal,
+    do_step: DoStep,
+}
+
+fn load(path: &str) -> Api {
+    let c_path = CString::new(path).unwrap();
+    // SAFETY: dlopen/dlsym with valid C strings; the symbols are the FMI 2.0 functions with the
+    // signatures of the standard (fmi2Functions.h), transmuted to those exact types.
+    unsafe {
+        let h = libc::dlopen(c_path.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL);
+        if h.is_null() {
+            let e = CStr::from_ptr(libc::dlerror())
+                .to_string_lossy()
+                .into_owned();
+            panic!("dlopen {path}: {e}");
+        }
+        let sym = |name: &str| {
+            let c = CString::new(name).unwrap();
+            let p = libc::dlsym(h, c.as_ptr());
+            assert!(!p.is_null(), "symbol {name} missing");
+            p
+        };
+        Api {
+            instantiate: std::mem::transmute::<*mut c_void, Instantiate>(sym("fmi2Instantiate")),
+            setup: std::mem::transmute::<*mut c_void, Setup>(sym("fmi2SetupExperiment")),
+            enter_init: std::mem::transmute::<*mut c_void, Unary>(sym(
+                "fmi2EnterInitializationMode",
+            )),
+            exit_init: std::mem::transmute::<*mut c_void, Unary>(sym("fmi2ExitInitializationMode")),
+            terminate: std::mem::transmute::<*mut c_void, Unary>(sym("fmi2Terminate")),
+            free: std::mem::transmute::<*mut c_void, Free>(sym("fmi2FreeInstance")),
+            set_real: std::mem::transmute::<*mut c_void, SetReal>(sym("fmi2SetReal")),
+            get_real: std::mem::transmute::<*mut c_void, GetReal>(sym("fmi2GetReal")),
+            do_step: std::mem::transmute::<*mut c_void, DoStep>(sym("fmi2DoStep")),
+        }
+    }
+}
+
+fn vr(name: &str) -> c_uint {
+    KnuckleCylinder::variables()
+        .iter()
+        .position(|v| v.name == name)
+        .unwrap_or_else(|| panic!("no variable {name}")) as c_uint
+}
+
+/// Result of one run: wall time, RMS error over the last 20 %, final x.
+struct RunResult {
+    wall: f64,
+    rms: f64,
+    x_end: f64,
+}
+
+fn run_direct(t_end: f64, dt: f64) -> RunResult {
+    let mut m = KnuckleCylinder::default();
+    let ctrl = FixedGain::nominal(&m);
+    let path = Path::default();
+    let start = Instant::now();
+    m.initialize(0.0, &mut NoLog).unwrap();
+    let n = (t_end / dt).round() as usize;
+    let (mut se2, mut cnt) = (0.0, 0usize);
+    for i in 0..n {
+        let t = i as f64 * dt;
+        let (x_ref, v_ref, _, _) = path.eval(t);
+        let x = m.out.x;
+        if t >= 0.8 * t_end {
+            se2 += (x_ref - x).powi(2);
+            cnt += 1;
+        }
+        m.inp.u = ctrl.u(x_ref, v_ref, x);
+        m.do_step(t, dt, &mut NoLog).unwrap();
+    }
+    RunResult {
+        wall: start.elapsed().as_secs_f64(),
+        rms: (se2 / cnt as f64).sqrt(),
+        x_end: m.out.x,
+    }
+}
+
+fn run_c(api: &Api, t_end: f64, dt: f64) -> RunResult {
+    let guid = CString::new(fmi::guid::<KnuckleCylinder>().unwrap()).unwrap();
+    let name = CString::new("bench").unwrap();
+    let res = CString::new("file:///tmp").unwrap();
+    let functions = fmi2CallbackFunctions {
+        // SAFETY: see `logger`: same fixed arguments as the variadic fmi2CallbackLogger.
+        logger: Some(unsafe {
+            std::mem::transmute::<
+                unsafe extern "C" fn(
+                    *mut c_void,
+                    *const c_char,
+                    fmi2Status,
+                    *const c_char,
+                    *const c_char,
+                ),
+                fmi2CallbackLogger,
+            >(logger)
+        }),
+        allocateMemory: Some(libc::calloc),
+        freeMemory: Some(libc::free),
+        stepFinished: None,
+        componentEnvironment: std::ptr::null_mut(),
+    };
+    let ctrl = FixedGain::nominal(&KnuckleCylinder::default());
+    let path = Path::default();
+    let (vr_x, vr_u) = (vr("x"), vr("u"));
+    let n = (t_end / dt).round() as usize;
+    let (mut se2, mut cnt) = (0.0, 0usize);
+    let mut x = 0.0;
+    // SAFETY: standard FMI 2.0 calling sequence on a component returned by fmi2Instantiate;
+    // all pointers passed are valid for the duration of each call.
+    let start = Instant::now();
+    unsafe {
+        let c = (api.instantiate)(
+            name.as_ptr(),
+            1,
+            guid.as_ptr(),
+            res.as_ptr(),
+            &functions,
+            0,
+            0,
+        );
+        assert!(!c.is_null(), "fmi2Instantiate failed");
+        assert_eq!((api.setup)(c, 0, 0.0, 0.0, 1, t_end), 0);
+        assert_eq!((api.enter_init)(c), 0);
+        assert_eq!((api.exit_init)(c), 0);
+        for i in 0..n {
+            let t = i as f64 * dt;
+            let (x_ref, v_ref, _, _) = path.eval(t);
+            assert_eq!((api.get_real)(c, &vr_x, 1, &mut x), 0);
+            if t >= 0.8 * t_end {
+                se2 += (x_ref - x).powi(2);
+                cnt += 1;
+            }
+            let u = ctrl.u(x_ref, v_ref, x);
+            assert_eq!((api.set_real)(c, &vr_u, 1, &u), 0);
+            let st = (api.do_step)(c, t, dt, 1);
+            assert_eq!(st, 0, "fmi2DoStep status {st} at t = {t}");
+        }
+        assert_eq!((api.get_real)(c, &vr_x, 1, &mut x), 0);
+        assert_eq!((api.terminate)(c), 0);
+        (api.free)(c);
+    }
+    RunResult {
+        wall: start.elapsed().as_secs_f64(),
+        rms: (se2 / cnt as f64).sqrt(),
+        x_end: x,
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let default_lib = format!(
+        "{}/release/libknuckle_cylinder.so",
+        std::env::var("CARGO_TARGET_DIR").unwrap_or_else(|_| "target".to_string())
+    );
+    let lib = args.get(1).cloned().unwrap_or(default_lib);
+    let t_end: f64 = args.get(2).map(|s| s.parse().unwrap()).unwrap_or(1000.0);
+    let api = load(&lib);
+    let h_int = KnuckleCylinder::default().p.h_int;
+    println!("KnuckleCylinder benchmark: nominal fixed-gain closed loop, {t_end} s, h_int = {h_int:e} s (RK4)");
+    println!("library: {lib}");
+    for dt in [1e-3, 1e-2] {
+        // best of 3 for each (the machine is shared)
+        let best = |f: &dyn Fn() -> RunResult| {
+            let mut r = f();
+            for _ in 0..2 {
+                let r2 = f();
+                if r2.wall < r.wall {
+                    r = r2;
+                }
+            }
+            r
+        };
+        let d = best(&|| run_direct(t_end, dt));
+        let c = best(&|| run_c(&api, t_end, dt));
+        println!(
+            "dt = {:>4} ms: direct {:7.0}x real time ({:.3} s wall) | C ABI {:7.0}x real time ({:.3} s wall) | C-ABI/direct speed ratio {:.3}",
+            dt * 1e3,
+            t_end / d.wall,
+            d.wall,
+            t_end / c.wall,
+            c.wall,
+            d.wall / c.wall
+        );
+        println!(
+            "             RMS e (last 20 %) direct {:.4} mm, C ABI {:.4} mm; final x identical: {}",
+            d.rms * 1e3,
+            c.rms * 1e3,
+            d.x_end == c.x_end
+        );
+    }
+    // memory per instance: the model struct (no heap in the model) and the layer's instance
+    let model = std::mem::size_of::<KnuckleCylinder>();
+    let inst = std::mem::size_of::<fmi::Instance<KnuckleCylinder>>();
+    let n_real = KnuckleCylinder::variables()
+        .iter()
+        .filter(|v| matches!(v.access, Access::Real(..)))
+        .count();
+    println!(
+        "instance size: model struct {model} B (heap 0 B), fmi::Instance<KnuckleCylinder> {inst} B (+ instance name and logger box on the heap); {n_real} Real variables"
+    );
+}
