@@ -80,12 +80,15 @@ class Result:
             cols["plant_" + name if name in self.ctrl else name] = a[::k]
         return cols
 
-    def write_csv(self, path, dt=0.01):
+    def write_csv(self, path, dt=0.01, columns=None):
+        """Decimated CSV; ``columns`` selects a subset (default: every recorded signal)."""
         cols = self.decimated(dt)
+        if columns is not None:
+            cols = {k: v for k, v in cols.items() if k == "time" or k in columns}
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         data = np.column_stack(list(cols.values()))
-        np.savetxt(path, data, delimiter=",", header=",".join(cols), comments="", fmt="%.9g")
+        np.savetxt(path, data, delimiter=",", header=",".join(cols), comments="", fmt="%.8g")
 
 
 def run_closed_loop(
@@ -235,7 +238,8 @@ def main(argv=None):
         res.write_csv(a.csv, a.csv_dt)
     if a.json:
         a.json.parent.mkdir(parents=True, exist_ok=True)
-        a.json.write_text(json.dumps(m, indent=2, default=float))
+        a.json.write_text(json.dumps({k: (None if isinstance(v, float) and v != v else v) for k, v in m.items()},
+                                     indent=2, default=float))
     return 0
 
 

@@ -39,6 +39,10 @@ import metrics as _metrics  # noqa: E402
 RESULTS = fmuio.REPO / "results"
 LAWS = ["fixed", "mit_differential", "sign_sign_differential", "mit", "sign_sign"]
 LAW_VALUE = {name: v for v, name in _metrics.LAW_NAMES.items()}
+# Signals of the per-run files (10 ms decimated): CSV for people, npz (float32) for the figures.
+CSV_COLUMNS = ["x_ref", "v_ref", "x", "v", "e_pos", "e", "u", "u_ff", "u_fb", "z_ff_pos", "z_ff_neg",
+               "p_A", "p_B", "u_s"]
+FIG_COLUMNS = ["x_ref", "v_ref", "x", "v", "e_pos", "u_ff", "u_fb", "z_ff_pos", "z_ff_neg"]
 
 SCENARIOS = {
     "nominal": {"ctrl": {}, "plant": {}},
@@ -60,8 +64,9 @@ def job(spec):
     m["case"] = spec["label"]
     out = Path(spec["out_dir"])
     if spec.get("save", True):
-        res.write_csv(out / "runs" / f"{spec['label']}.csv", dt=0.01)
-        cols = res.decimated(0.01)
+        res.write_csv(out / "runs" / f"{spec['label']}.csv", dt=0.01, columns=CSV_COLUMNS)
+        cols = {k: v.astype(np.float32) for k, v in res.decimated(0.01).items() if k in FIG_COLUMNS}
+        cols["time"] = res.decimated(0.01)["time"]
         np.savez_compressed(out / "runs" / f"{spec['label']}.npz", **cols)
     return m
 
@@ -134,6 +139,19 @@ def markdown_table(rows, columns=COLUMNS):
     return "\n".join(lines)
 
 
+def _json_clean(v):
+    """NaN (not applicable, e.g. a settling time of the fixed law) becomes null in JSON."""
+    if isinstance(v, dict):
+        return {k: _json_clean(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_json_clean(x) for x in v]
+    if isinstance(v, (float, np.floating)):
+        return None if math.isnan(v) else float(v)
+    if isinstance(v, np.bool_):
+        return bool(v)
+    return v
+
+
 def write_rows(rows, stem, columns=COLUMNS, out_dir=RESULTS):
     out_dir.mkdir(parents=True, exist_ok=True)
     keys = sorted({k for r in rows for k in r})
@@ -142,7 +160,7 @@ def write_rows(rows, stem, columns=COLUMNS, out_dir=RESULTS):
         w.writeheader()
         for r in rows:
             w.writerow({k: r.get(k) for k in keys})
-    (out_dir / f"{stem}.json").write_text(json.dumps(rows, indent=2, default=float))
+    (out_dir / f"{stem}.json").write_text(json.dumps(_json_clean(rows), indent=2))
     md = markdown_table(rows, columns)
     (out_dir / f"{stem}.md").write_text(md + "\n")
     return md
@@ -161,6 +179,32 @@ ROBUST_COLUMNS = [
     ("z_ff_neg_final", "z- final", "{:.3f}"),
     ("wall_time_s", "wall [s]", "{:.1f}"),
 ]
+
+
+# Paper Tables 3 (simulation) and 5 (experiment): RMS error after convergence [mm].
+PAPER_RMS = {"nominal": {"mit_differential": 1.6, "sign_sign_differential": 2.1, "fixed": 2.1},
+             "lab": {"mit_differential": 5.2, "sign_sign_differential": 5.3, "fixed": 24.9}}
+
+
+def paper_table(rows):
+    """The analogue of the paper's Tables 3/5: RMS per law, ours next to the paper's."""
+    by = {(r["scenario"], r["law"]): r for r in rows}
+    laws = ["mit_differential", "sign_sign_differential", "fixed"]
+    lines = ["| scenario (paper table) | " + " | ".join(f"{law} ours / paper [mm]" for law in laws)
+             + " | reduction MIT vs fixed ours / paper |", "|---|---|---|---|---|"]
+    for scen, tab in (("nominal", "Table 3, simulation"), ("lab", "Table 5, experiment")):
+        if (scen, "fixed") not in by:
+            continue
+        cells = []
+        for law in laws:
+            r = by.get((scen, law))
+            cells.append(f"{r['rms_e_mm']:.2f} / {PAPER_RMS[scen][law]:.1f}" if r else "–")
+        p = PAPER_RMS[scen]
+        paper_red = 100.0 * (p["mit_differential"] - p["fixed"]) / p["fixed"]
+        r = by.get((scen, "mit_differential"))
+        ours = f"{r['rms_reduction_pct']:+.0f} %" if r else "–"
+        lines.append(f"| {scen} ({tab}) | " + " | ".join(cells) + f" | {ours} / {paper_red:+.0f} % |")
+    return "\n".join(lines)
 
 
 def robustness_rows(base_rows, extra_rows, limit_pct=5.0):
@@ -211,6 +255,10 @@ def main(argv=None):
     md = write_rows(rows, "metrics", out_dir=a.out)
     print(f"\n## Closed-loop metrics ({a.t_end:g} s per run, h = {a.h:g} s, window {window[0]:g}-{window[1]:g} s)\n")
     print(md)
+    pt = paper_table(rows)
+    (a.out / "paper_tables.md").write_text(pt + "\n")
+    print("\n## RMS error after convergence, analogue of the paper's Tables 3 and 5\n")
+    print(pt)
     status = 0
     if rob_specs:
         rr = robustness_rows(rows, all_rows[len(specs):])
