@@ -24,6 +24,23 @@ def settle_time(t, z, band=0.02):
     return float(t[k + 1]) if k + 1 < len(t) else math.nan
 
 
+def velocity_ripple(v, v_ref):
+    """RMS of v about its mean in each constant-velocity (cruise) phase, pooled (spec §8.14)."""
+    vmax = np.max(np.abs(v_ref))
+    cruise = np.abs(np.abs(v_ref) - vmax) < 1e-9 * max(vmax, 1e-12)
+    if vmax == 0 or not cruise.any():
+        return math.nan
+    edges = np.flatnonzero(np.diff(cruise.astype(np.int8)))
+    bounds = np.concatenate(([0], edges + 1, [len(v)]))
+    sq, n = 0.0, 0
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        if cruise[a] and b - a > 1:
+            seg = v[a:b]
+            sq += float(np.sum((seg - seg.mean()) ** 2))
+            n += b - a
+    return math.sqrt(sq / n) if n else math.nan
+
+
 def _window_mask(t, window):
     w0, w1 = window
     m = (t >= w0 - 1e-9) & (t <= w1 + 1e-9)
@@ -77,6 +94,8 @@ def compute(res, window=(800.0, 1000.0), band=0.02) -> dict:
         out["ff_share_pct"] = 100.0 * sff / (sff + sfb) if sff + sfb > 0 else math.nan
     if "u" in res.ctrl:
         out["u_saturated_pct"] = 100.0 * float(np.mean(np.abs(res.ctrl["u"]) >= 1.0 - 1e-12))
+    if "v" in res.plant and "v_ref" in res.ctrl:
+        out["v_ripple_rms_mm_s"] = 1e3 * velocity_ripple(res.plant["v"][m], res.ctrl["v_ref"][m])
     for p in ("p_A", "p_B"):
         if p in res.plant:
             out[f"min_{p}_bar"] = float(np.min(res.plant[p])) / 1e5

@@ -115,6 +115,7 @@ COLUMNS = [
     ("z_ratio_neg_pos", "z-/z+ (phi 0.556)", "{:.3f}"),
     ("ff_share_pct", "ff share [%]", "{:.1f}"),
     ("max_abs_e_first100s_mm", "max abs e 0-100 s [mm]", "{:.1f}"),
+    ("v_ripple_rms_mm_s", "v ripple cruise [mm/s]", "{:.2f}"),
     ("min_p_A_bar", "min p_A [bar]", "{:.1f}"),
     ("min_p_B_bar", "min p_B [bar]", "{:.1f}"),
     ("wall_time_s", "wall [s]", "{:.1f}"),

@@ -4,7 +4,9 @@
   spec §6.3 band for the fixed gain, 1.8-3.0 mm;
 * differential MIT and sign-sign from z = 0: tracking stays bounded and improves, and both states
   grow from 0 towards (never past +8 % of) the theoretical A/Q_max and A_a/Q_max;
-* Gauss-Seidel and Jacobi give the same RMS within 5 % (spec §8.13 style check, short run).
+* Gauss-Seidel and Jacobi give the same RMS within 5 % (spec §8.13 style check, short run);
+* velocity ripple in the cruise phases: < 1 mm/s with the defaults, > 10 mm/s with the
+  unstable counterbalance-valve settings of spec §5.3.
 """
 
 import math
@@ -48,6 +50,10 @@ def test_fixed_gain_rms_in_expected_band(runs):
     # cylinder is near x_lo (within the fixed-gain error band)
     k = int(round((2.0 + PERIOD / 2 - 1.0) / res.h))
     assert res.plant["x"][k] == pytest.approx(0.06, abs=0.01)
+    # no limit cycle with the defaults (spec §8.14): velocity ripple in the cruise phases < 1 mm/s
+    m = (res.t >= CYCLES[0]) & (res.t <= CYCLES[1])
+    ripple = metrics.velocity_ripple(res.plant["v"][m], res.ctrl["v_ref"][m])
+    assert 0.0 < ripple < 1e-3, f"velocity ripple {1e3 * ripple:.3f} mm/s"
     # no cavitation in the chambers (spec §8.5)
     assert res.plant["p_A"].min() > 0 and res.plant["p_B"].min() > 0
 
@@ -89,3 +95,14 @@ def test_metrics_of_short_run(runs):
     # the feedforward share grows while z adapts from 0
     early = metrics.compute(runs["mit_differential"], window=(2.0, 2.0 + PERIOD))
     assert 0.0 < early["ff_share_pct"] < m["ff_share_pct"] < 100.0
+
+
+def test_unstable_cbv_settings_show_limit_cycle(fmus):
+    """Spec §5.3/§8.14: with psi = 4, dp_cb = 20 bar, tau_cb = 0.02 s (Hopsan-like) the
+    meter-in compensator + CBV under an overrunning load oscillates: ripple > 10 mm/s
+    (reference 37 mm/s), while the defaults stay below 1 mm/s (test above)."""
+    res = cosim.run_closed_loop({"law": 1}, {"psi": 4.0, "dp_cb": 20e5, "tau_cb": 0.02}, t_end=2.0 + 2 * PERIOD,
+                                h=1e-3, progress=False, ctrl_fmu=fmus["ctrl"], plant_fmu=fmus["plant"])
+    m = res.t >= 2.0 + PERIOD
+    ripple = metrics.velocity_ripple(res.plant["v"][m], res.ctrl["v_ref"][m])
+    assert ripple > 10e-3, f"velocity ripple {1e3 * ripple:.2f} mm/s"
