@@ -6,8 +6,25 @@ use knuckle::plant::KnuckleCylinder;
 
 /// Nominal fixed-gain closed loop; returns (x trace at every step, RMS error over [t_from, t_end]).
 fn closed_loop(h_int: f64, dt: f64, t_end: f64, t_from: f64) -> (Vec<f64>, f64) {
+    closed_loop_with(
+        knuckle::plant::params::INTEGRATOR_RKX3,
+        h_int,
+        dt,
+        t_end,
+        t_from,
+    )
+}
+
+fn closed_loop_with(
+    integrator: i32,
+    h_int: f64,
+    dt: f64,
+    t_end: f64,
+    t_from: f64,
+) -> (Vec<f64>, f64) {
     let mut m = KnuckleCylinder::default();
     m.p.h_int = h_int;
+    m.p.integrator = integrator;
     let ctrl = FixedGain::nominal(&m);
     let (mut xs, mut se2, mut n) = (Vec::new(), 0.0, 0usize);
     run_closed_loop(&mut m, &Path::default(), &ctrl, t_end, dt, |s, m| {
@@ -44,6 +61,21 @@ fn step_size_convergence() {
     assert!(rms1 > 1e-3 && rms1 < 4e-3, "RMS {rms1}");
     assert!(dx < 0.05e-3, "max |dx| {dx}");
     assert!(drms < 1e-3, "RMS differs by {drms}");
+    // the default method (order 3, h_int 0.5 ms) agrees with classic RK4 at 0.25 ms and 62.5 us
+    for h4 in [2.5e-4, 6.25e-5] {
+        let (xr, rmsr) =
+            closed_loop_with(knuckle::plant::params::INTEGRATOR_RK4, h4, 1e-3, 60.0, 10.0);
+        let dx = x1
+            .iter()
+            .zip(&xr)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        println!(
+            "RK4 at {h4:e}: max |dx| {dx:.3e} m, RMS {:.5} mm",
+            rmsr * 1e3
+        );
+        assert!(dx < 0.05e-3 && (rms1 / rmsr - 1.0).abs() < 1e-3);
+    }
     // communication step 1 ms vs 10 ms (controller sample time): < 5 % in RMS
     let (_, rms10) = closed_loop(h, 1e-2, 60.0, 10.0);
     println!("T_s 10 ms: RMS {:.4} mm", rms10 * 1e3);
@@ -59,7 +91,7 @@ fn communication_step_is_split_into_equal_substeps() {
     a.initialize(0.0, &mut NoLog).unwrap();
     a.inp.u = 0.7;
     let mut b = a.clone();
-    // 10 ms = 40 substeps of 0.25 ms; 4 x 2.5 ms = 4 x 10 substeps of the same size.
+    // 10 ms = 20 substeps of 0.5 ms; 4 x 2.5 ms = 4 x 5 substeps of the same size.
     a.do_step(0.0, 0.01, &mut NoLog).unwrap();
     for i in 0..4 {
         b.do_step(i as f64 * 2.5e-3, 2.5e-3, &mut NoLog).unwrap();
@@ -68,13 +100,14 @@ fn communication_step_is_split_into_equal_substeps() {
         assert!((ya - yb).abs() <= 1e-12 * ya.abs().max(1.0), "{ya} vs {yb}");
     }
     assert!(a.out.u_s > 0.05, "spool did not move");
-    // a step that is not a multiple of h_int uses ceil(h/h_int) smaller substeps: 0.6 ms -> 3
-    // substeps of 0.2 ms, which differs from 2 substeps of 0.3 ms (another discretisation) but
-    // only at the integration error level
+    // a step that is not a multiple of h_int uses ceil(h/h_int) smaller substeps: 0.6 ms ->
+    // 2 substeps of 0.3 ms at h_int = 0.5 ms, which differs from 3 substeps of 0.2 ms
+    // (h_int = 0.2 ms, another discretisation) but only at the integration error level
+    assert_eq!(a.p.h_int, 5e-4);
     let mut c = a.clone();
     let mut d = a.clone();
     c.do_step(0.01, 6e-4, &mut NoLog).unwrap();
-    d.p.h_int = 3e-4;
+    d.p.h_int = 2e-4;
     d.do_step(0.01, 6e-4, &mut NoLog).unwrap();
     let dx = (c.out.x - d.out.x).abs();
     assert!(dx < 1e-9 && c.state() != d.state(), "dx {dx}");
@@ -236,6 +269,8 @@ fn invalid_parameters_are_refused_naming_the_parameter() {
         ("psi", |m| m.p.psi = -3.0),
         ("G_bl", |m| m.p.g_bl = -1e-13),
         ("p_hold0", |m| m.p.p_hold0 = -1e5),
+        ("integrator", |m| m.p.integrator = 0),
+        ("integrator", |m| m.p.integrator = 3),
     ];
     for (name, set) in cases {
         match init_with(set) {
@@ -248,8 +283,13 @@ fn invalid_parameters_are_refused_naming_the_parameter() {
             other => panic!("case {name}: expected Err, got {other:?}"),
         }
     }
-    // the defaults and the lab knobs of §7 are valid
+    // the defaults, RK4 and the lab knobs of §7 are valid
     init_with(|_| {}).unwrap();
+    init_with(|m| {
+        m.p.integrator = knuckle::plant::params::INTEGRATOR_RK4;
+        m.p.h_int = knuckle::plant::params::H_INT_RK4;
+    })
+    .unwrap();
     init_with(|m| {
         m.p.k_out = 0.88;
         m.p.k_in = 1.2;
@@ -272,6 +312,10 @@ fn variables_are_unique_consistent_and_bound_to_their_own_fields() {
                 .all(|c| c.is_ascii_alphanumeric() || c == '_');
         assert!(ok, "not an identifier: {}", v.name);
         assert!(!v.description.is_empty(), "{} has no description", v.name);
+        if !matches!(v.access, Access::Real(..)) {
+            assert!(v.unit.is_none());
+            continue;
+        }
         let unit = v.unit.unwrap_or_else(|| panic!("{} has no unit", v.name));
         let u = units
             .iter()
@@ -352,6 +396,7 @@ fn variables_are_unique_consistent_and_bound_to_their_own_fields() {
     let settable: Vec<_> = vars
         .iter()
         .filter(|v| matches!(v.causality, Causality::Parameter | Causality::Input))
+        .filter(|v| matches!(v.access, Access::Real(..)))
         .collect();
     for (i, v) in settable.iter().enumerate() {
         if let Access::Real(_, Setter::Plain(set)) = v.access {

@@ -2,7 +2,7 @@
 //! Run with `cargo test --release` (the horizons are tuned for release speed).
 
 use fmi::{Model, NoLog};
-use knuckle::plant::rhs::{self, compensator, Eval};
+use knuckle::plant::rhs::{self, compensator, Eval, PcHint};
 use knuckle::plant::scenario::{run_closed_loop, FixedGain, Path, Segment};
 use knuckle::plant::KnuckleCylinder;
 
@@ -136,7 +136,7 @@ fn compensator_solution_is_the_root() {
     ] {
         for &uf in &[1e-6, 1e-3, 0.05, 0.3, 0.5, 0.8, 1.0, 1.2] {
             let kv = k_pa * uf;
-            let s = compensator(ps_rel, kv, p_set, dp_pc, k_pc * k_pc, f64::NAN);
+            let s = compensator(ps_rel, kv, p_set, dp_pc, k_pc * k_pc, PcHint::NONE);
             // reference root by 200-step bisection of g on [0, min(ps_rel, p_set)]
             let (mut a, mut b) = (0.0, ps_rel.min(p_set));
             for _ in 0..200 {
@@ -155,12 +155,38 @@ fn compensator_solution_is_the_root() {
             );
             assert!((s.q - kv * d_ref.sqrt()).abs() <= 1e-9 * s.q.max(1e-12));
             // warm start from a perturbed hint gives the same root
-            if s.s.is_finite() {
-                for hint in [s.s * 0.999, s.s * 1.001, (p_set - 0.999 * dp_pc).sqrt()] {
+            if s.hint.s > 0.0 {
+                let (s0, g0) = (s.hint.s, s.hint.g);
+                for hint in [
+                    PcHint {
+                        s: s0 * 0.999,
+                        g: g0,
+                    },
+                    PcHint {
+                        s: s0 * 1.001,
+                        g: g0,
+                    },
+                    PcHint {
+                        s: s0 * (1.0 + 1e-9),
+                        g: g0,
+                    },
+                    PcHint {
+                        s: s0 * (1.0 - 1e-9),
+                        g: g0 * 1.5,
+                    },
+                    PcHint {
+                        s: s0,
+                        g: g0 * 1.0005,
+                    },
+                    PcHint {
+                        s: (p_set - 0.999 * dp_pc).sqrt(),
+                        g: g0,
+                    },
+                ] {
                     let s2 = compensator(ps_rel, kv, p_set, dp_pc, k_pc * k_pc, hint);
                     assert!(
                         (s2.dp_meter - s.dp_meter).abs() < 1e-4,
-                        "ps_rel {ps_rel} uf {uf} hint {hint}: {} vs {}",
+                        "ps_rel {ps_rel} uf {uf} hint {hint:?}: {} vs {}",
                         s2.dp_meter,
                         s.dp_meter
                     );
@@ -176,9 +202,9 @@ fn compensator_solution_is_the_root() {
         }
     }
     // special cases of §4.5
-    let s = compensator(-1e5, k_pa, p_set, dp_pc, k_pc * k_pc, f64::NAN);
+    let s = compensator(-1e5, k_pa, p_set, dp_pc, k_pc * k_pc, PcHint::NONE);
     assert_eq!(s.q, 0.0);
-    let s = compensator(50e5, 0.0, p_set, dp_pc, k_pc * k_pc, f64::NAN);
+    let s = compensator(50e5, 0.0, p_set, dp_pc, k_pc * k_pc, PcHint::NONE);
     assert_eq!((s.q, s.dp_meter), (0.0, p_set));
 }
 

@@ -7,9 +7,11 @@
 //!   [`rhs::X`]); beta is an output.
 //! * Equations: [`rhs::Consts::eval`] (spec §4, evaluated in the order of §4.9); the pressure
 //!   compensator is solved algebraically ([`rhs::compensator`]).
-//! * Integrator: classic RK4 with a fixed internal step `h_int` (default
-//!   [`params::H_INT_DEFAULT`]); a communication step h is split into n = ceil(h/h_int - 1e-9)
-//!   equal substeps with the inputs held constant (ZOH). After every substep the pressures are
+//! * Integrator: a fixed-step 4-stage explicit Runge-Kutta method, by default the order-3
+//!   extended-stability method [`rhs::Tableau::RKX3`] at `h_int` = 0.5 ms (parameter
+//!   `integrator` = 2 selects classic RK4, to be used at `h_int` <= 0.25 ms). A communication
+//!   step h is split into n = ceil(h/h_int - 1e-9) equal substeps with the inputs held constant
+//!   (ZOH). After every substep the pressures are
 //!   clamped to >= p_min and the CBV openings to [0, 1].
 //! * Initial state: exact static equilibrium at x0 (§4.10), see [`equilibrium`].
 
@@ -103,7 +105,7 @@ pub struct KnuckleCylinder {
     /// Outputs at the current time.
     pub out: Outputs,
     /// Warm start of the compensator solve (part of the state only for exact reproducibility).
-    pc_hint: f64,
+    pc_hint: rhs::PcHint,
     t: f64,
     initialized: bool,
 }
@@ -118,7 +120,7 @@ impl Default for KnuckleCylinder {
             c: Consts::new(&p),
             y: [0.0; rhs::NY],
             out: Outputs::default(),
-            pc_hint: f64::NAN,
+            pc_hint: rhs::PcHint::NONE,
             t: 0.0,
             initialized: false,
         };
@@ -215,8 +217,13 @@ impl KnuckleCylinder {
         let inp = self.inp.sanitised();
         let mut y = self.y;
         let mut hint = self.pc_hint;
+        let tab = if self.p.integrator == params::INTEGRATOR_RK4 {
+            rhs::Tableau::RK4
+        } else {
+            rhs::Tableau::RKX3
+        };
         for _ in 0..n {
-            self.c.rk4_step(&mut y, hs, &inp, &mut hint);
+            self.c.rk_step(&tab, &mut y, hs, &inp, &mut hint);
         }
         if y.iter().all(|v| v.is_finite()) {
             self.y = y;
@@ -324,7 +331,7 @@ impl Model for KnuckleCylinder {
             ));
         }
         self.y = y;
-        self.pc_hint = f64::NAN;
+        self.pc_hint = rhs::PcHint::NONE;
         self.t = t0;
         self.initialized = true;
         self.update_outputs();
@@ -451,7 +458,14 @@ fn plant_variables() -> Vec<Var<KnuckleCylinder>> {
         // ---- initial state and numerics
         param!("x0", x0, "m", "Initial stroke (static equilibrium)").display_unit("mm"),
         param!("p_hold0", p_hold0, "Pa", "Initial pressure of the non-holding chamber").display_unit("bar"),
-        param!("h_int", h_int, "s", "Internal RK4 step (communication steps are split into equal substeps <= h_int)").display_unit("ms"),
+        param!("h_int", h_int, "s", "Internal integration step (communication steps are split into equal substeps <= h_int). Stability limit on this plant: ~5.6e-4 s with integrator 1, ~2.9e-4 s with integrator 2 (RK4)").display_unit("ms"),
+        Var::integer(
+            "integrator",
+            "Integrator: 1 = order-3 4-stage Runge-Kutta with extended real stability (default, h_int 0.5 ms), 2 = classic RK4 (use h_int <= 0.25 ms)",
+            |m: &KnuckleCylinder| m.p.integrator,
+            |m: &mut KnuckleCylinder, v| m.p.integrator = v,
+        )
+        .parameter(),
         // ---- calculated parameters
         calc!("A", a, "m2", "Piston area pi D_p^2/4"),
         calc!("A_a", a_a, "m2", "Annulus area pi (D_p^2 - D_r^2)/4"),

@@ -66,11 +66,22 @@ pub struct Params {
     pub x0: f64,
     pub p_hold0: f64,
     pub h_int: f64,
+    /// Integrator: [`INTEGRATOR_RKX3`] (default) or [`INTEGRATOR_RK4`].
+    pub integrator: i32,
 }
 
-/// Default internal RK4 step [s]. Chosen from the measured speed/accuracy trade-off (see the
-/// module docs of `plant` and the report): the stability limit is about 3.3e-4 s (spec §5.2).
-pub const H_INT_DEFAULT: f64 = 2.5e-4;
+/// Integrator 1: the order-3, 4-stage extended-stability Runge-Kutta method
+/// ([`super::rhs::Tableau::RKX3`]), stable on this plant up to h_int ~ 5.6e-4 s.
+pub const INTEGRATOR_RKX3: i32 = 1;
+/// Integrator 2: classic RK4 ([`super::rhs::Tableau::RK4`]), stable up to h_int ~ 2.9e-4 s.
+pub const INTEGRATOR_RK4: i32 = 2;
+
+/// Default internal step [s] of the default integrator (RKX3): 2 substeps per 1 ms
+/// communication step. The measured spectral radius along the nominal cycle is <= 9.6e3 1/s, so
+/// h lambda <= 4.8 inside RKX3's real stability interval [-5.42, 0].
+pub const H_INT_DEFAULT: f64 = 5e-4;
+/// Recommended internal step with classic RK4 (h lambda <= 2.4 < 2.785).
+pub const H_INT_RK4: f64 = 2.5e-4;
 
 impl Default for Params {
     fn default() -> Self {
@@ -129,6 +140,7 @@ impl Default for Params {
             x0: 0.52,
             p_hold0: 5e5,
             h_int: H_INT_DEFAULT,
+            integrator: INTEGRATOR_RKX3,
         }
     }
 }
@@ -337,6 +349,12 @@ impl Params {
             return Err(format!(
                 "parameter h_int must be in [1e-8, 1e-3] s (got {}); RK4 is unstable above ~3.3e-4 s",
                 p.h_int
+            ));
+        }
+        if p.integrator != INTEGRATOR_RKX3 && p.integrator != INTEGRATOR_RK4 {
+            return Err(format!(
+                "parameter integrator must be {INTEGRATOR_RKX3} (RKX3) or {INTEGRATOR_RK4} (RK4) (got {})",
+                p.integrator
             ));
         }
         if p.p_hold0 < p.p_min {

@@ -28,6 +28,38 @@ pub const US: usize = 8;
 /// State vector.
 pub type State = [f64; NY];
 
+/// A 4-stage explicit Runge-Kutta method whose stage i uses only stage i-1:
+/// Y_i = y + c_i h k_{i-1}, y_new = y + h sum b_i k_i. Its stability function is
+/// R(z) = 1 + z + z^2/2 + z^3/6 + b_4 c_4 c_3 c_2 z^4 when the order-3 conditions hold.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tableau {
+    pub c: [f64; 4],
+    pub b: [f64; 4],
+}
+
+impl Tableau {
+    /// Classic RK4 (order 4); real stability interval [-2.785, 0].
+    pub const RK4: Tableau = Tableau {
+        c: [0.0, 0.5, 0.5, 1.0],
+        b: [1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0],
+    };
+    /// Order-3, 4-stage method with extended real stability: c = (0, 0.3, c3, 1), b from the
+    /// four order-3 conditions, c3 chosen so that R(z) has z^4 coefficient 0.02 instead of
+    /// RK4's 1/24. Real stability interval [-5.42, 0] (RK4: -2.785), i.e. twice RK4's step on
+    /// this plant, whose fast modes are real and decaying (spectral radius <= 9.6e3 1/s measured
+    /// along the nominal cycle). On the imaginary axis |R(iy)|^2 = 1 - 0.0467 y^4 + ...: stable
+    /// and only slightly dissipative for the oscillatory modes (|omega h| <= 0.05 here).
+    pub const RKX3: Tableau = Tableau {
+        c: [0.0, 0.3, 0.626_556_443_707_463_8, 1.0],
+        b: [
+            0.160_706_595_184_079_73,
+            0.200_883_243_980_104_68,
+            0.532_008_467_363_178_4,
+            0.106_401_693_472_637_21,
+        ],
+    };
+}
+
 /// Closed-form kinematics of the cylinder linkage (§4.1).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Geometry {
@@ -254,8 +286,10 @@ pub struct Eval {
     pub p_load: f64,
     pub p_p: f64,
     pub u_pc: f64,
-    /// sqrt of the metering drop (warm start for the next compensator solve), NaN if not iterated.
-    pub pc_s: f64,
+    /// Warm start for the next compensator solve.
+    pub pc_hint: PcHint,
+    /// Halley iterations of the compensator solve (0: closed form or accepted chord step).
+    pub pc_iters: u32,
     pub q_pa: f64,
     pub q_pb: f64,
     pub q_at: f64,
@@ -295,12 +329,24 @@ fn clamp01(v: f64) -> f64 {
     v.clamp(0.0, 1.0)
 }
 
+/// Warm start of the compensator solve: the previous root s = sqrt(dp_meter) and the reciprocal
+/// g = 1/F'(s) of the residual slope at some earlier root (see [`compensator`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct PcHint {
+    pub s: f64,
+    pub g: f64,
+}
+
+impl PcHint {
+    /// No warm start.
+    pub const NONE: PcHint = PcHint { s: 0.0, g: 0.0 };
+}
+
 /// Result of the compensator solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PcSolution {
-    /// s = sqrt(dp_meter), the Halley unknown (a warm start for the next solve). NaN when the
-    /// root was found without iteration.
-    pub s: f64,
+    /// Warm start for the next solve (PcHint::NONE when the root was found without iteration).
+    pub hint: PcHint,
     /// Metering pressure drop p_P - p_load [Pa].
     pub dp_meter: f64,
     /// Compensator opening u_pc in [0, 1].
@@ -330,12 +376,12 @@ pub fn compensator(
     p_set: f64,
     dp_pc: f64,
     kpc2: f64,
-    hint: f64,
+    hint: PcHint,
 ) -> PcSolution {
     if ps_rel <= 0.0 {
         // Load at or above supply: built-in load-hold check, no flow, p_P = p_s.
         return PcSolution {
-            s: f64::NAN,
+            hint: PcHint::NONE,
             dp_meter: ps_rel,
             u_pc: 1.0,
             q: 0.0,
@@ -345,7 +391,7 @@ pub fn compensator(
     if kv <= 0.0 {
         let d = ps_rel.min(p_set);
         return PcSolution {
-            s: f64::NAN,
+            hint: PcHint::NONE,
             dp_meter: d,
             u_pc: clamp01((p_set - d) / dp_pc),
             q: 0.0,
@@ -357,7 +403,7 @@ pub fn compensator(
     if kpc2 * ps_rel <= (p_set - dp_pc) * (kpc2 + kv2) {
         let d_open = kpc2 * ps_rel / (kpc2 + kv2);
         return PcSolution {
-            s: f64::NAN,
+            hint: PcHint::NONE,
             dp_meter: d_open,
             u_pc: 1.0,
             q: kv * d_open.sqrt(),
@@ -370,9 +416,35 @@ pub fn compensator(
     // [p_set - dp_pc, min(p_set, ps_rel)] (F > 0 at the left end: not fully open).
     let mut t_lo = p_set - dp_pc;
     let mut t_hi = ps_rel.min(p_set);
-    let mut s = if hint > 0.0 && hint * hint > t_lo && hint * hint < t_hi {
-        // Warm start from the previous solve (the caller's previous RK stage).
-        hint
+    if hint.s > 0.0 && hint.g < 0.0 {
+        // Warm start: one chord step with the stored slope reciprocal g (no division). The
+        // chord error is ~ (|1 - F'(s) g| + |dt|/w) |dt|; accept when that is below 1e-6 Pa.
+        let s0 = hint.s;
+        let t0 = s0 * s0;
+        if t0 > t_lo && t0 < t_hi {
+            let p = p_set - t0;
+            let r = ps_rel - t0;
+            let f = p * p * r - c * t0;
+            let fp = 2.0 * s0 * -(2.0 * p * r + p * p + c);
+            let s1 = s0 - f * hint.g;
+            let t1 = s1 * s1;
+            let step = (t1 - t0).abs();
+            let w1 = p_set - t1;
+            let slope_err = (1.0 - fp * hint.g).abs();
+            if t1 > t_lo && t1 < t_hi && slope_err < 1e-3 && step * (slope_err + step / w1) < 1e-6 {
+                return PcSolution {
+                    hint: PcHint { s: s1, g: hint.g },
+                    dp_meter: t1,
+                    u_pc: w1 / dp_pc,
+                    q: kv * s1,
+                    iters: 0,
+                };
+            }
+        }
+    }
+    let mut s = if hint.s > 0.0 && hint.s * hint.s > t_lo && hint.s * hint.s < t_hi {
+        // Start from the previous root (the caller's previous RK stage).
+        hint.s
     } else {
         // Cold start: root of a+ w^2 + c w - c p_set (w = p_set - t, the cubic without w^3).
         let ap = (ps_rel - p_set).max(0.0);
@@ -418,8 +490,11 @@ pub fn compensator(
     }
     let d = s * s;
     let w = p_set - d;
+    let p = w;
+    let r = ps_rel - d;
+    let g = 1.0 / (2.0 * s * -(2.0 * p * r + p * p + c));
     PcSolution {
-        s,
+        hint: PcHint { s, g },
         dp_meter: d,
         u_pc: w / dp_pc,
         q: kv * s,
@@ -431,12 +506,12 @@ impl Consts {
     /// Full evaluation of the plant equations at state `y` (§4.9 order).
     #[inline(always)]
     pub fn eval(&self, y: &State, inp: &Inputs) -> Eval {
-        self.eval_hinted(y, inp, f64::NAN)
+        self.eval_hinted(y, inp, PcHint::NONE)
     }
 
     /// [`Consts::eval`] with a warm start for the compensator solve (see [`compensator`]).
     #[inline(always)]
-    pub fn eval_hinted(&self, y: &State, inp: &Inputs, hint: f64) -> Eval {
+    pub fn eval_hinted(&self, y: &State, inp: &Inputs, hint: PcHint) -> Eval {
         let k = self;
         let pm = k.p_min;
         // pressures with the cavitation guard
@@ -583,7 +658,8 @@ impl Consts {
             p_load,
             p_p,
             u_pc: pc.u_pc,
-            pc_s: pc.s,
+            pc_hint: pc.hint,
+            pc_iters: pc.iters,
             q_pa,
             q_pb,
             q_at,
@@ -623,33 +699,40 @@ impl Consts {
         }
     }
 
-    /// One classic RK4 step of size `h` followed by the projection. `hint` carries the
-    /// compensator warm start from stage to stage (and step to step).
+    /// One step of size `h` of the 4-stage explicit method `tab` (stage i uses only stage
+    /// i-1), followed by the projection. `hint` carries the compensator warm start from stage to
+    /// stage (and step to step).
     #[inline(always)]
-    pub fn rk4_step(&self, y: &mut State, h: f64, inp: &Inputs, hint: &mut f64) {
+    pub fn rk_step(&self, tab: &Tableau, y: &mut State, h: f64, inp: &Inputs, hint: &mut PcHint) {
         let e1 = self.eval_hinted(y, inp, *hint);
         let k1 = e1.dy;
         let mut t = *y;
         for i in 0..NY {
-            t[i] = y[i] + 0.5 * h * k1[i];
+            t[i] = y[i] + tab.c[1] * h * k1[i];
         }
-        let e2 = self.eval_hinted(&t, inp, e1.pc_s);
+        let e2 = self.eval_hinted(&t, inp, e1.pc_hint);
         let k2 = e2.dy;
         for i in 0..NY {
-            t[i] = y[i] + 0.5 * h * k2[i];
+            t[i] = y[i] + tab.c[2] * h * k2[i];
         }
-        let e3 = self.eval_hinted(&t, inp, e2.pc_s);
+        let e3 = self.eval_hinted(&t, inp, e2.pc_hint);
         let k3 = e3.dy;
         for i in 0..NY {
-            t[i] = y[i] + h * k3[i];
+            t[i] = y[i] + tab.c[3] * h * k3[i];
         }
-        let e4 = self.eval_hinted(&t, inp, e3.pc_s);
+        let e4 = self.eval_hinted(&t, inp, e3.pc_hint);
         let k4 = e4.dy;
-        *hint = e4.pc_s;
-        let h6 = h / 6.0;
+        *hint = e4.pc_hint;
+        let b = tab.b;
         for i in 0..NY {
-            y[i] += h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+            y[i] += h * (b[0] * k1[i] + b[1] * k2[i] + b[2] * k3[i] + b[3] * k4[i]);
         }
         self.project(y);
+    }
+
+    /// One classic RK4 step (see [`Consts::rk_step`]).
+    #[inline(always)]
+    pub fn rk4_step(&self, y: &mut State, h: f64, inp: &Inputs, hint: &mut PcHint) {
+        self.rk_step(&Tableau::RK4, y, h, inp, hint)
     }
 }
