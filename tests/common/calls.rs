@@ -108,6 +108,12 @@ pub struct Driver {
     pub calls: u64,
     /// Longest single call.
     pub slowest: Duration,
+    /// Answers by status (fmi2OK .. fmi2Pending), of calls on a live instance.
+    pub statuses: [u64; 6],
+    /// Successful fmi2DoStep calls.
+    pub steps_ok: u64,
+    /// Calls refused because the state forbids them.
+    pub refused: u64,
     vars: Vec<VarInfo>,
     categories: Vec<CString>,
     /// Target of a "foreign" FMU state pointer: zeroed, aligned memory that is no FMU state.
@@ -143,6 +149,9 @@ impl Driver {
             counts: Default::default(),
             calls: 0,
             slowest: Duration::ZERO,
+            statuses: [0; 6],
+            steps_ok: 0,
+            refused: 0,
             vars: fmu.vars(),
             categories,
             decoy: Box::new([0u64; 1024]),
@@ -192,7 +201,11 @@ impl Driver {
             );
             return;
         }
+        if (0..6).contains(&o.status) {
+            self.statuses[o.status as usize] += 1;
+        }
         if !allowed(f, before.state) {
+            self.refused += 1;
             assert_eq!(
                 o.status,
                 ERROR,
@@ -247,7 +260,10 @@ impl Driver {
             }
             Effect::Terminate => self.r.state = State::Terminated,
             Effect::Reset => self.r = Ref::new(),
-            Effect::Step(h) => self.r.time += h,
+            Effect::Step(h) => {
+                self.r.time += h;
+                self.steps_ok += 1;
+            }
             Effect::NewSnap(p) => {
                 assert!(!p.is_null(), "{who}: fmi2OK but no FMU state");
                 self.snaps.push((p, self.r));

@@ -828,8 +828,20 @@ pub fn assert_bitwise_equal(a: &[Vec<u64>], b: &[Vec<u64>], what: &str) {
     }
 }
 
-/// Resident set size of this process in KiB (from /proc/self/status).
+/// Bytes the C allocator (glibc malloc, which the FMUs' Rust code uses too) has handed out and
+/// not got back, over all arenas. Unlike VmRSS this sees a leak even when it lands in pages that
+/// earlier, freed allocations had already made resident.
+pub fn heap_in_use() -> u64 {
+    // SAFETY: mallinfo2 has no preconditions (glibc >= 2.33).
+    let m = unsafe { libc::mallinfo2() };
+    (m.uordblks + m.hblkhd) as u64
+}
+
+/// Resident set size of this process in KiB (from /proc/self/status), after returning the
+/// allocator's free pages to the system.
 pub fn vm_rss_kib() -> u64 {
+    // SAFETY: glibc's malloc_trim has no preconditions.
+    unsafe { libc::malloc_trim(0) };
     let s = std::fs::read_to_string("/proc/self/status").unwrap();
     s.lines()
         .find_map(|l| l.strip_prefix("VmRSS:"))

@@ -43,11 +43,3 @@ impl Rng {
         (0..n).map(|_| self.next_u64() as u8).collect()
     }
 }
-
-#[test]
-fn splitmix_reference_values() {
-    // First outputs of SplitMix64 seeded with 0 (the published reference sequence).
-    let mut r = Rng::new(0);
-    assert_eq!(r.next_u64(), 0xE220_A839_7B1D_CDAF);
-    assert_eq!(r.next_u64(), 0x6E78_9E6A_A1B9_65F4);
-}

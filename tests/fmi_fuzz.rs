@@ -1,0 +1,232 @@
+//! Seeded property tests of the packaged FMUs through the C ABI (issue 5): random, truncated,
+//! zero-length, corrupted and foreign serialized states; random call sequences over all
+//! functions compared with a reference model of the FMI 2.0 state machine.
+//!
+//! Needs `bash scripts/build_fmus.sh` first. `FMI_FUZZ_SCALE` (default 1) multiplies the case
+//! counts (the valgrind script runs a fraction).
+
+mod common;
+
+use common::calls::Driver;
+use common::rng::Rng;
+use common::spec::{self, State, F};
+use common::*;
+use std::time::Instant;
+
+fn scale() -> f64 {
+    std::env::var("FMI_FUZZ_SCALE")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1.0)
+}
+
+fn scaled(n: usize) -> usize {
+    ((n as f64 * scale()) as usize).max(1)
+}
+
+/// A valid serialized state of `fmu` after `steps` steps with drive `seed`.
+fn valid_buffer(fmu: &'static Fmu, steps: usize, seed: u32) -> Vec<u8> {
+    let i = Inst::initialized(fmu, "buffer", &[]);
+    i.run(0, steps, seed);
+    let (s, mut st) = i.get_state();
+    i.ok(s, "fmi2GetFMUstate");
+    let (s, bytes) = i.serialize(st);
+    i.ok(s, "fmi2SerializeFMUstate");
+    i.ok(i.free_state(&mut st), "fmi2FreeFMUstate");
+    bytes
+}
+
+fn deserialize_never_accepts_garbage(fmu: &'static Fmu, seed: u64) {
+    let cases = scaled(10_000);
+    let mut rng = Rng::new(seed);
+    let good = [valid_buffer(fmu, 10, 0), valid_buffer(fmu, 100, 1)];
+    let foreign = valid_buffer(fmu.other(), 10, 0);
+    let target = Inst::new(fmu, "deserialize-target");
+    let mut kinds = [0usize; 6];
+    let t0 = Instant::now();
+    for case in 0..cases {
+        let base = rng.pick(&good);
+        let kind = rng.below(6);
+        kinds[kind] += 1;
+        let bytes: Vec<u8> = match kind {
+            // Random bytes of random length.
+            0 => {
+                let n = rng.below(2 * base.len());
+                rng.bytes(n)
+            }
+            // A truncated valid buffer.
+            1 => base[..rng.below(base.len())].to_vec(),
+            // 1..8 bytes of a valid buffer changed.
+            2 => {
+                let mut v = base.clone();
+                for _ in 0..1 + rng.below(8) {
+                    let k = rng.below(v.len());
+                    v[k] ^= 1 + rng.below(255) as u8;
+                }
+                v
+            }
+            // The valid header (magic, version, GUID) followed by random bytes.
+            3 => {
+                let keep = (8 + 4 + 2 + fmu.guid().len()).min(base.len());
+                let mut v = base[..keep].to_vec();
+                let n = rng.below(base.len());
+                v.extend(rng.bytes(n));
+                v
+            }
+            // The other FMU's state, possibly truncated or extended.
+            4 => {
+                let mut v = foreign.clone();
+                match rng.below(3) {
+                    0 => v.truncate(rng.below(foreign.len())),
+                    1 => {
+                        let n = 1 + rng.below(16);
+                        v.extend(rng.bytes(n))
+                    }
+                    _ => {}
+                }
+                v
+            }
+            // Zero length.
+            _ => Vec::new(),
+        };
+        if good.iter().any(|g| *g == bytes) {
+            continue; // a mutation that happened to restore a valid buffer
+        }
+        let (s, p) = target.deserialize(&bytes);
+        assert!(
+            p.is_null(),
+            "case {case} (kind {kind}): a state was returned"
+        );
+        let log = target.take_log();
+        assert_eq!(
+            s,
+            ERROR,
+            "{} case {case} (kind {kind}, {} bytes) answered {}",
+            fmu.id,
+            bytes.len(),
+            status_name(s)
+        );
+        assert_logged(&log, ERROR, "fmi2DeSerializeFMUstate", &[], fmu.id);
+    }
+    // The instance survived all of it: a valid buffer still restores (from the error state).
+    let (s, mut st) = target.deserialize(&good[1]);
+    target.ok(s, "fmi2DeSerializeFMUstate of a valid buffer");
+    target.ok(target.set_state(st), "fmi2SetFMUstate");
+    target.ok(target.free_state(&mut st), "fmi2FreeFMUstate");
+    target.run(100, 5, 1);
+    eprintln!(
+        "{}: {cases} deserialization cases (by kind {kinds:?}) refused in {:?}",
+        fmu.id,
+        t0.elapsed()
+    );
+}
+
+#[test]
+fn controller_deserialize_never_accepts_garbage() {
+    deserialize_never_accepts_garbage(controller(), 0xC0FFEE);
+}
+
+#[test]
+fn plant_deserialize_never_accepts_garbage() {
+    deserialize_never_accepts_garbage(plant(), 0xBADC0DE);
+}
+
+/// Choose the next function: 40 % uniformly over all functions (most of them forbidden in any
+/// given state), 60 % among those the state allows, with a bias towards progress (so that time
+/// advances and the error state is left again).
+fn choose(rng: &mut Rng, state: State) -> F {
+    if rng.chance(0.4) {
+        return *rng.pick(&spec::ALL);
+    }
+    let progress: &[F] = match state {
+        State::Instantiated => &[F::SetupExperiment, F::EnterInitializationMode],
+        State::InitializationMode => &[F::ExitInitializationMode],
+        State::StepComplete => &[F::DoStep],
+        State::StepFailed | State::Terminated => &[F::Reset, F::SetFMUstate],
+        State::Error => &[F::Reset, F::SetFMUstate],
+        _ => &[],
+    };
+    if !progress.is_empty() && rng.chance(0.5) {
+        return *rng.pick(progress);
+    }
+    let ok: Vec<F> = spec::ALL
+        .into_iter()
+        .filter(|&f| spec::allowed(f, state))
+        .collect();
+    *rng.pick(&ok)
+}
+
+fn random_call_sequences(fmu: &'static Fmu, seed: u64) {
+    let target = scaled(100_000) as u64;
+    let mut rng = Rng::new(seed);
+    let mut d = Driver::new(fmu);
+    let mut visited = std::collections::BTreeSet::new();
+    let t0 = Instant::now();
+    while d.calls < target {
+        visited.insert(d.r.state.name());
+        let r = rng.unit();
+        if r < 0.002 {
+            d.reinstantiate();
+        } else if r < 0.01 {
+            d.call_without_instance(&mut rng);
+        } else {
+            let f = choose(&mut rng, d.r.state);
+            let plausible = rng.chance(0.85);
+            let null_instance = rng.chance(0.01);
+            d.call(f, plausible, null_instance, &mut rng);
+        }
+    }
+    let elapsed = t0.elapsed();
+    // Every function was exercised, every reachable state visited.
+    for f in spec::ALL {
+        assert!(
+            d.counts.get(f.name()).copied().unwrap_or(0) > 100,
+            "{}: {} called only {:?} times",
+            fmu.id,
+            f.name(),
+            d.counts.get(f.name())
+        );
+    }
+    for s in spec::REACHABLE {
+        assert!(
+            visited.contains(s.name()),
+            "{}: state {} never reached",
+            fmu.id,
+            s.name()
+        );
+    }
+    assert!(
+        d.steps_ok > 1000,
+        "{}: only {} successful steps",
+        fmu.id,
+        d.steps_ok
+    );
+    eprintln!(
+        "{}: {} calls in {elapsed:?} (slowest {:?}); answers OK/Warning/Discard/Error: {:?}; \
+         {} refused by the state table; {} successful steps; states {visited:?}",
+        fmu.id,
+        d.calls,
+        d.slowest,
+        &d.statuses[..4],
+        d.refused,
+        d.steps_ok
+    );
+}
+
+#[test]
+fn controller_random_call_sequences() {
+    random_call_sequences(controller(), 1);
+}
+
+#[test]
+fn plant_random_call_sequences() {
+    random_call_sequences(plant(), 2);
+}
+
+#[test]
+fn splitmix_reference_values() {
+    // First outputs of SplitMix64 seeded with 0 (the published reference sequence).
+    let mut r = Rng::new(0);
+    assert_eq!(r.next_u64(), 0xE220_A839_7B1D_CDAF);
+    assert_eq!(r.next_u64(), 0x6E78_9E6A_A1B9_65F4);
+}
