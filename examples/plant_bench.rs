@@ -218,14 +218,22 @@ fn main() {
     let lib = args.get(1).cloned().unwrap_or(default_lib);
     let t_end: f64 = args.get(2).map(|s| s.parse().unwrap()).unwrap_or(1000.0);
     let api = load(&lib);
-    let h_int = KnuckleCylinder::default().p.h_int;
-    println!("KnuckleCylinder benchmark: nominal fixed-gain closed loop, {t_end} s, h_int = {h_int:e} s (RK4)");
+    let p = KnuckleCylinder::default().p;
+    let method = if p.integrator == knuckle::plant::params::INTEGRATOR_RK4 {
+        "classic RK4"
+    } else {
+        "RKX3 (order 3, extended stability)"
+    };
+    println!(
+        "KnuckleCylinder benchmark: nominal fixed-gain closed loop, {t_end} s, h_int = {:e} s, {method}; best of 5 runs",
+        p.h_int
+    );
     println!("library: {lib}");
     for dt in [1e-3, 1e-2] {
-        // best of 3 for each (the machine is shared)
+        // best of 5 for each (the machine is shared)
         let best = |f: &dyn Fn() -> RunResult| {
             let mut r = f();
-            for _ in 0..2 {
+            for _ in 0..4 {
                 let r2 = f();
                 if r2.wall < r.wall {
                     r = r2;

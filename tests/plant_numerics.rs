@@ -437,3 +437,23 @@ fn variables_are_unique_consistent_and_bound_to_their_own_fields() {
     m.calculate();
     assert!((m.d.a - std::f64::consts::PI * 0.01).abs() < 1e-12);
 }
+
+#[test]
+fn model_description_derives_without_error() {
+    let (xml, guid) = fmi::describe::<KnuckleCylinder>().unwrap();
+    assert!(!guid.is_empty());
+    for needle in [
+        "modelName=\"KnuckleCylinder\"",
+        "name=\"p_A\"",
+        "name=\"integrator\"",
+        "displayUnit=\"bar\"",
+        "name=\"k_PA\"",
+    ] {
+        assert!(xml.contains(needle), "model description lacks {needle}");
+    }
+    // no direct feedthrough: every <Unknown> under <Outputs> has an empty dependency list
+    let outputs = &xml[xml.find("<Outputs>").unwrap()..xml.find("</Outputs>").unwrap()];
+    let n = outputs.matches("<Unknown ").count();
+    assert!(n >= 16, "only {n} outputs");
+    assert_eq!(outputs.matches("dependencies=\"\"").count(), n, "{outputs}");
+}
