@@ -61,7 +61,7 @@ fn step_size_convergence() {
     assert!(rms1 > 1e-3 && rms1 < 4e-3, "RMS {rms1}");
     assert!(dx < 0.05e-3, "max |dx| {dx}");
     assert!(drms < 1e-3, "RMS differs by {drms}");
-    // the default method (order 3, h_int 0.5 ms) agrees with classic RK4 at 0.25 ms and 62.5 us
+    // the default method (order 3, h_int 1/3 ms) agrees with classic RK4 at 0.25 ms and 62.5 us
     for h4 in [2.5e-4, 6.25e-5] {
         let (xr, rmsr) =
             closed_loop_with(knuckle::plant::params::INTEGRATOR_RK4, h4, 1e-3, 60.0, 10.0);
@@ -91,19 +91,19 @@ fn communication_step_is_split_into_equal_substeps() {
     a.initialize(0.0, &mut NoLog).unwrap();
     a.inp.u = 0.7;
     let mut b = a.clone();
-    // 10 ms = 20 substeps of 0.5 ms; 4 x 2.5 ms = 4 x 5 substeps of the same size.
+    // 10 ms = 30 substeps of 1/3 ms; 10 x 1 ms = 10 x 3 substeps of the same size.
     a.do_step(0.0, 0.01, &mut NoLog).unwrap();
-    for i in 0..4 {
-        b.do_step(i as f64 * 2.5e-3, 2.5e-3, &mut NoLog).unwrap();
+    for i in 0..10 {
+        b.do_step(i as f64 * 1e-3, 1e-3, &mut NoLog).unwrap();
     }
     for (ya, yb) in a.state().iter().zip(b.state()) {
         assert!((ya - yb).abs() <= 1e-12 * ya.abs().max(1.0), "{ya} vs {yb}");
     }
     assert!(a.out.u_s > 0.05, "spool did not move");
     // a step that is not a multiple of h_int uses ceil(h/h_int) smaller substeps: 0.6 ms ->
-    // 2 substeps of 0.3 ms at h_int = 0.5 ms, which differs from 3 substeps of 0.2 ms
+    // 2 substeps of 0.3 ms at h_int = 1/3 ms, which differs from 3 substeps of 0.2 ms
     // (h_int = 0.2 ms, another discretisation) but only at the integration error level
-    assert_eq!(a.p.h_int, 5e-4);
+    assert_eq!(a.p.h_int, knuckle::plant::params::H_INT_DEFAULT);
     let mut c = a.clone();
     let mut d = a.clone();
     c.do_step(0.01, 6e-4, &mut NoLog).unwrap();
@@ -456,4 +456,59 @@ fn model_description_derives_without_error() {
     let n = outputs.matches("<Unknown ").count();
     assert!(n >= 16, "only {n} outputs");
     assert_eq!(outputs.matches("dependencies=\"\"").count(), n, "{outputs}");
+}
+
+/// Retract into the end stop (stall against the stop with CBV a wide open and chamber A near
+/// 0 bar: the stiffest state met, a ~2e4 1/s laminar mode), hold, extend again.
+fn end_stop_run(integrator: i32, h_int: f64) -> (f64, f64, f64) {
+    let mut m = KnuckleCylinder::default();
+    m.p.integrator = integrator;
+    m.p.h_int = h_int;
+    m.p.x0 = 0.3;
+    m.initialize(0.0, &mut NoLog).unwrap();
+    let (mut x_stall, mut p_max) = (0.0, 0.0f64);
+    for i in 0..25_000 {
+        let t = i as f64 * 1e-3;
+        m.inp.u = if t < 15.0 {
+            -0.5
+        } else if t < 18.0 {
+            0.0
+        } else {
+            0.5
+        };
+        m.do_step(t, 1e-3, &mut NoLog).unwrap();
+        p_max = p_max
+            .max(m.out.p_a1)
+            .max(m.out.p_a2)
+            .max(m.out.p_b1)
+            .max(m.out.p_b2);
+        if i + 1 == 15_000 {
+            x_stall = m.out.x;
+        }
+    }
+    (x_stall, m.out.x, p_max)
+}
+
+#[test]
+fn end_stop_stall_matches_fine_reference() {
+    use knuckle::plant::params::{H_INT_DEFAULT, INTEGRATOR_RK4, INTEGRATOR_RKX3};
+    let (xs, xe, pm) = end_stop_run(INTEGRATOR_RKX3, H_INT_DEFAULT);
+    let (xs_r, xe_r, pm_r) = end_stop_run(INTEGRATOR_RK4, 3.125e-5);
+    println!(
+        "stall x {xs:.7} vs {xs_r:.7}, x(25 s) {xe:.7} vs {xe_r:.7}, p_max {pm:.0} vs {pm_r:.0} Pa"
+    );
+    // the stop is penetrated by a few mm (penalty stiffness) and the pressures stay <= p_s
+    assert!(xs < 0.0 && xs > -0.01);
+    assert!(pm_r <= 200e5 * (1.0 + 1e-6));
+    assert!(
+        (xs - xs_r).abs() < 0.02e-3,
+        "stall x differs by {}",
+        xs - xs_r
+    );
+    assert!(
+        (xe - xe_r).abs() < 0.05e-3,
+        "x(25 s) differs by {}",
+        xe - xe_r
+    );
+    assert!(pm < pm_r + 0.1e5, "pressure overshoot {pm} vs {pm_r}");
 }

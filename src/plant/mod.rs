@@ -8,7 +8,7 @@
 //! * Equations: [`rhs::Consts::eval`] (spec §4, evaluated in the order of §4.9); the pressure
 //!   compensator is solved algebraically ([`rhs::compensator`]).
 //! * Integrator: a fixed-step 4-stage explicit Runge-Kutta method, by default the order-3
-//!   extended-stability method [`rhs::Tableau::RKX3`] at `h_int` = 0.5 ms (parameter
+//!   extended-stability method [`rhs::Tableau::RKX3`] at `h_int` = 1/3 ms (parameter
 //!   `integrator` = 2 selects classic RK4, to be used at `h_int` <= 0.25 ms). A communication
 //!   step h is split into n = ceil(h/h_int - 1e-9) equal substeps with the inputs held constant
 //!   (ZOH). After every substep the pressures are
@@ -461,7 +461,7 @@ fn plant_variables() -> Vec<Var<KnuckleCylinder>> {
         param!("h_int", h_int, "s", "Internal integration step (communication steps are split into equal substeps <= h_int). Stability limit on this plant: ~5.6e-4 s with integrator 1, ~2.9e-4 s with integrator 2 (RK4)").display_unit("ms"),
         Var::integer(
             "integrator",
-            "Integrator: 1 = order-3 4-stage Runge-Kutta with extended real stability (default, h_int 0.5 ms), 2 = classic RK4 (use h_int <= 0.25 ms)",
+            "Integrator: 1 = order-3 4-stage Runge-Kutta with extended real stability (default, h_int 1/3 ms), 2 = classic RK4 (use h_int <= 0.25 ms)",
             |m: &KnuckleCylinder| m.p.integrator,
             |m: &mut KnuckleCylinder, v| m.p.integrator = v,
         )

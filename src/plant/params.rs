@@ -76,10 +76,13 @@ pub const INTEGRATOR_RKX3: i32 = 1;
 /// Integrator 2: classic RK4 ([`super::rhs::Tableau::RK4`]), stable up to h_int ~ 2.9e-4 s.
 pub const INTEGRATOR_RK4: i32 = 2;
 
-/// Default internal step [s] of the default integrator (RKX3): 2 substeps per 1 ms
-/// communication step. The measured spectral radius along the nominal cycle is <= 9.6e3 1/s, so
-/// h lambda <= 4.8 inside RKX3's real stability interval [-5.42, 0].
-pub const H_INT_DEFAULT: f64 = 5e-4;
+/// Default internal step [s] of the default integrator (RKX3): 1/3 ms, i.e. 3 substeps per 1 ms
+/// communication step (30 per 10 ms). The measured spectral radius along the nominal cycle is
+/// <= 9.6e3 1/s, so h lambda <= 3.2, well inside RKX3's real stability interval [-5.42, 0];
+/// the faster laminar CBV mode of an end-stop stall at x = 0 (CBV a wide open, ~2e4 1/s) still
+/// gives results equal to a fine RK4 reference. 0.5 ms (2 substeps) is ~1.5x faster and fine
+/// on the nominal path, but chatters in that end-stop stall.
+pub const H_INT_DEFAULT: f64 = 1.0e-3 / 3.0;
 /// Recommended internal step with classic RK4 (h lambda <= 2.4 < 2.785).
 pub const H_INT_RK4: f64 = 2.5e-4;
 
