@@ -3,8 +3,10 @@
 
 Coupling (fixed communication step h, default 1 ms):
 * Gauss-Seidel (default), controller first: ctrl.x = plant.x(t); ctrl.doStep(t, h);
-  plant.u = ctrl.u (the controller sample at t+h, computed from x(t)); plant.doStep(t, h).
-* Jacobi: ctrl.x = plant.x(t) and plant.u = ctrl.u(t) (both outputs at t), then both doStep(t, h).
+  plant.u = ctrl.u (the command the controller sampled at t from x(t), held over [t, t+h));
+  plant.doStep(t, h). This is the paper's loop with no extra delay.
+* Jacobi: ctrl.x = plant.x(t) and plant.u = ctrl.u(t) (both outputs at t, i.e. the command of the
+  previous sample: one step of delay), then both doStep(t, h).
 
 The master loop uses the FMUs' raw fmi2GetReal/fmi2SetReal/fmi2DoStep through ctypes with integer
 addresses into preallocated numpy arrays: every step's outputs are written straight into row i of a
@@ -64,18 +66,11 @@ class Result:
             return self.plant[name]
         raise KeyError(name)
 
-    @property
-    def e_pos(self):
-        """Tracking error x_ref(t_i) - x(t_i) at the same instant (the controller's own e output
-        uses x of the previous communication point, see the semantics in the module docstring)."""
-        return self.ctrl["x_ref"] - self.plant["x"]
-
     def decimated(self, dt=0.01):
         k = max(1, int(round(dt / self.h)))
         cols = {"time": self.t[::k]}
         for name, a in self.ctrl.items():
             cols[name] = a[::k]
-        cols["e_pos"] = self.e_pos[::k]
         for name, a in self.plant.items():
             cols["plant_" + name if name in self.ctrl else name] = a[::k]
         return cols
@@ -163,7 +158,7 @@ def run_closed_loop(
             pa += prow
             c_get(cc, c_vrs, ncs, ca)
             if not jacobi:
-                p_set(pc, vr_pu, 1, ca + off_u)  # plant.u = ctrl.u(t+h) (computed from x(t))
+                p_set(pc, vr_pu, 1, ca + off_u)  # plant.u = the command sampled at t from x(t)
             s = p_do(pc, t, h, 1)
             if s > 1:
                 raise RuntimeError(f"plant fmi2DoStep(t={t}) returned status {s}")

@@ -75,10 +75,10 @@ def fig_reference(d, path, t_max=80.0):
 
 def fig_error(d, path, title, band=BAND_MM):
     fig, ax = plt.subplots(figsize=(8, 4))
-    ax.plot(d["time"], 1e3 * d["e_pos"], lw=0.6)
+    ax.plot(d["time"], 1e3 * d["e"], lw=0.6)
     ax.axhline(band, color="k", ls="--", lw=1, label=f"±{band:g} mm")
     ax.axhline(-band, color="k", ls="--", lw=1)
-    e_late = 1e3 * np.abs(d["e_pos"][d["time"] >= 0.5 * d["time"][-1]])
+    e_late = 1e3 * np.abs(d["e"][d["time"] >= 0.5 * d["time"][-1]])
     lim = max(3 * band, 1.3 * float(e_late.max()) if e_late.size else band)
     ax.set_ylim(-lim, lim)
     ax.set_xlabel("time [s]")
@@ -122,7 +122,7 @@ def fig_compare(fixed, adaptive, path, title, t0=790.0, t1=830.0, band=BAND_MM):
     fig, ax = plt.subplots(figsize=(8, 4))
     for d, lab in ((fixed, "fixed gain"), (adaptive, "differential MIT rule")):
         m = (d["time"] >= t0) & (d["time"] <= t1)
-        ax.plot(d["time"][m], 1e3 * d["e_pos"][m], label=lab)
+        ax.plot(d["time"][m], 1e3 * d["e"][m], label=lab)
     ax.axhline(band, color="k", ls="--", lw=1)
     ax.axhline(-band, color="k", ls="--", lw=1)
     ax.set_xlabel("time [s]")
@@ -142,7 +142,7 @@ def fig_robustness(runs, path):
         if d is None:
             continue
         m = (d["time"] >= 800) & (d["time"] <= 840)
-        ax.plot(d["time"][m], 1e3 * d["e_pos"][m], style, label=lab)
+        ax.plot(d["time"][m], 1e3 * d["e"][m], style, label=lab)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("position error [mm]")
     ax.set_title("Coupling scheme and communication step (nominal, differential MIT)")

@@ -1,8 +1,8 @@
 """Metrics of one closed-loop run (analogues of the paper's Tables 3 and 5), from every step.
 
-The tracking error used is e_pos = x_ref(t_i) - x(t_i) at the same communication point. The
-controller's own output ``e`` at t_i is x_ref(t_i) - x(t_{i-1}) (it is computed from the x set
-before the step), which differs by about v*h; its RMS is reported too as ``rms_e_ctrl_mm``.
+The tracking error used is the controller's own output e = x_ref(t_i) - x(t_i), the error it
+measures at its sample t_i (sample-and-hold semantics: the sample at t_i is the output after
+doStep(t_i, h), recorded at t_{i+1}). The paper's error is this measured error.
 """
 
 from __future__ import annotations
@@ -51,7 +51,7 @@ def _window_mask(t, window):
 
 def compute(res, window=(800.0, 1000.0), band=0.02) -> dict:
     t = res.t
-    e = res.e_pos
+    e = res.ctrl["e"]
     m = _window_mask(t, window)
     info = res.ctrl_info
     law = int(info.get("law", 0))
@@ -66,8 +66,6 @@ def compute(res, window=(800.0, 1000.0), band=0.02) -> dict:
         "rms_e_mm": 1e3 * float(np.sqrt(np.mean(e[m] ** 2))),
         "max_abs_e_mm": 1e3 * float(np.max(np.abs(e[m]))),
     }
-    if "e" in res.ctrl:
-        out["rms_e_ctrl_mm"] = 1e3 * float(np.sqrt(np.mean(res.ctrl["e"][m] ** 2)))
     first = t <= min(100.0, t[-1])
     out["max_abs_e_first100s_mm"] = 1e3 * float(np.max(np.abs(e[first])))
 

@@ -40,9 +40,9 @@ RESULTS = fmuio.REPO / "results"
 LAWS = ["fixed", "mit_differential", "sign_sign_differential", "mit", "sign_sign"]
 LAW_VALUE = {name: v for v, name in _metrics.LAW_NAMES.items()}
 # Signals of the per-run files (10 ms decimated): CSV for people, npz (float32) for the figures.
-CSV_COLUMNS = ["x_ref", "v_ref", "x", "v", "e_pos", "e", "u", "u_ff", "u_fb", "z_ff_pos", "z_ff_neg",
+CSV_COLUMNS = ["x_ref", "v_ref", "x", "v", "e", "u", "u_ff", "u_fb", "z_ff_pos", "z_ff_neg",
                "p_A", "p_B", "u_s"]
-FIG_COLUMNS = ["x_ref", "v_ref", "x", "v", "e_pos", "u_ff", "u_fb", "z_ff_pos", "z_ff_neg"]
+FIG_COLUMNS = ["x_ref", "v_ref", "x", "v", "e", "u_ff", "u_fb", "z_ff_pos", "z_ff_neg"]
 
 SCENARIOS = {
     "nominal": {"ctrl": {}, "plant": {}},
@@ -173,9 +173,7 @@ ROBUST_COLUMNS = [
     ("scheme", "scheme", "{}"),
     ("h_s", "h [s]", "{:g}"),
     ("rms_e_mm", "RMS e [mm]", "{:.4f}"),
-    ("rms_e_ctrl_mm", "RMS ctrl e [mm]", "{:.4f}"),
     ("rel_diff_pct", "RMS e vs GS 1 ms [%]", "{:+.2f}"),
-    ("rel_diff_ctrl_pct", "RMS ctrl e vs GS 1 ms [%]", "{:+.2f}"),
     ("z_ff_pos_final", "z+ final", "{:.3f}"),
     ("z_ff_neg_final", "z- final", "{:.3f}"),
     ("wall_time_s", "wall [s]", "{:.1f}"),
@@ -215,12 +213,11 @@ def robustness_rows(base_rows, extra_rows, limit_pct=5.0):
         b = base.get(law)
         if b is None:
             continue
-        rows.append(dict(b, rel_diff_pct=0.0, rel_diff_ctrl_pct=0.0, case=f"nominal_{law}"))
+        rows.append(dict(b, rel_diff_pct=0.0, case=f"nominal_{law}"))
         for r in extra_rows:
             if r["law"] == law:
                 d = 100.0 * (r["rms_e_mm"] - b["rms_e_mm"]) / b["rms_e_mm"]
-                dc = 100.0 * (r["rms_e_ctrl_mm"] - b["rms_e_ctrl_mm"]) / b["rms_e_ctrl_mm"]
-                rows.append(dict(r, rel_diff_pct=d, rel_diff_ctrl_pct=dc, within_limit=abs(d) < limit_pct))
+                rows.append(dict(r, rel_diff_pct=d, within_limit=abs(d) < limit_pct))
     return rows
 
 
@@ -267,11 +264,12 @@ def main(argv=None):
         print("\n## Robustness: coupling scheme and communication step (nominal)\n")
         print(md)
         worst = max((abs(r["rel_diff_pct"]) for r in rr), default=0.0)
-        worst_c = max((abs(r["rel_diff_ctrl_pct"]) for r in rr), default=0.0)
-        print(f"\nlargest relative RMS difference (spec expects < 5 %): {worst:.2f} % for e = x_ref(t) - x(t), "
-              f"{worst_c:.2f} % for the controller's e = x_ref(t) - x(t - h)")
-        print("(RMS e is sampled at the communication points; the controller's e includes the one-step "
-              "delay v*h of its input, 0.03 mm at 1 ms and 0.3 mm at 10 ms)")
+        worst = {k: max((abs(r["rel_diff_pct"]) for r in rr if r["scheme"] == k), default=0.0)
+                 for k in ("gauss-seidel", "jacobi")}
+        print(f"\nlargest relative RMS difference against Gauss-Seidel at 1 ms (spec expects < 5 %): "
+              f"{worst['gauss-seidel']:.2f} % with Gauss-Seidel, {worst['jacobi']:.2f} % with Jacobi")
+        print("(Jacobi feeds the plant the command of the previous sample: one communication step of extra "
+              "loop delay, 10 ms at h = 10 ms)")
     print(f"\n{len(specs) + len(rob_specs)} runs in {wall:.1f} s wall with {a.workers} workers")
     return status
 

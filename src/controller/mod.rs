@@ -9,15 +9,22 @@
 //!
 //! # Discrete-time semantics
 //!
-//! The controller is sampled at the communication points.
+//! The controller is a sampled-data controller with sample-and-hold at the communication points,
+//! as on the paper's CompactRIO (read x, compute, write u, every tick) and as Simulink-generated
+//! co-simulation FMUs behave:
 //! * `initialize(t0)` computes sample 0: the reference at `t0`, `e0 = x_ref(t0) − x`, the states
 //!   at their start values (no increment), and `u0`. All outputs are valid right after it.
 //!   The generator's time origin is `t0` (the path is a function of `t − t0`).
-//! * `do_step(t, h)` computes the sample at `t + h`: the reference at `t + h`,
-//!   `e = x_ref(t + h) − x` with `x` the input as set before the call (held over the step), a
-//!   backward-Euler increment `z += h·ż(e, v_ref)` evaluated at `t + h` (anti-windup: see
-//!   [`laws`]), then `u` from the new `z`. So after `DoStep(t, h)` the outputs are the
-//!   controller's values at `t + h`. The step size is the controller's sample time.
+//! * `do_step(t, h)` takes the sample at `t`: the reference at `t`, `e = x_ref(t) − x` with `x`
+//!   the input as set before the call (the measurement at `t`), a backward-Euler increment
+//!   `z += Δt·ż(e, v_ref)` with `Δt` the time since the previous sample (0 for the first step
+//!   from `t0`, which therefore repeats sample 0 with the current `x`; anti-windup: see
+//!   [`laws`]), then `u` from the new `z`. `u` is a zero-order-hold output: after
+//!   `DoStep(t, h)` it is the command issued at `t` and held over `[t, t + h)`, and every other
+//!   output belongs to the same sample at `t` (they are consistent with each other: `e` is
+//!   `x_ref − x` of one instant). A Gauss-Seidel master that steps the controller first thus
+//!   gives the plant, over `[t, t + h)`, exactly the command computed from `x(t)`: the loop of
+//!   the paper, with no extra delay. A Jacobi master adds one step of delay.
 //! * Outputs: `u_fb = kp·e`, `u_ff = z_active·v_ref` (the parts before compensation and
 //!   saturation), `u` = saturated (and, if enabled, compensated) command, `z_ff_pos`/`z_ff_neg` =
 //!   the states (single-state laws show their one state in both; `fixed` shows the fixed gains).
@@ -315,8 +322,8 @@ impl AdaptiveFeedforward {
         Ok((law, path))
     }
 
-    /// Compute the sample at time `t`; `h = Some(step)` adapts (backward Euler), `None` does
-    /// not (sample 0).
+    /// Compute the sample at time `t`; `h = Some(dt)` adapts with the time `dt` since the previous
+    /// sample (backward Euler), `None` does not (sample 0).
     fn sample(&mut self, t: f64, h: Option<f64>) {
         let (x_ref, v_ref) = if self.external_reference {
             (self.x_ref_ext, self.v_ref_ext)
@@ -732,7 +739,14 @@ impl Model for AdaptiveFeedforward {
                 "communication step h = {h} at t = {t} must be finite and > 0"
             )));
         }
-        self.sample(t + h, Some(h));
+        let dt = t - self.time;
+        if dt < 0.0 {
+            return Err(ModelError::Error(format!(
+                "sample time {t} is before the previous sample {}",
+                self.time
+            )));
+        }
+        self.sample(t, (dt > 0.0).then_some(dt));
         Ok(())
     }
 }

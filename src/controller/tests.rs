@@ -57,7 +57,7 @@ fn sample_zero_at_initialize() {
 }
 
 #[test]
-fn do_step_gives_the_sample_at_t_plus_h() {
+fn do_step_gives_the_sample_at_t() {
     let mut m = AdaptiveFeedforward {
         z_ff_pos_start: 20.0,
         z_ff_neg_start: 10.0,
@@ -65,10 +65,18 @@ fn do_step_gives_the_sample_at_t_plus_h() {
         ..Default::default()
     };
     init(&mut m, 0.0);
-    // Sample at 2.25 s: mid retract ramp, v_ref = -0.015, x_ref = 0.52 - 1.875e-3 = 0.518125.
-    // e = 0.018125. z_neg += 1e-3*200*(-0.015)*0.018125 = -5.4375e-5 (z_pos unchanged).
-    // u = 7*0.018125 + (10 - 5.4375e-5)*(-0.015) = 0.126875 - 0.149999184375 = -0.023124184375.
+    // The first step from t0 repeats sample 0 (no time has passed since it): no increment.
+    step(&mut m, 0.0, 1e-3);
+    assert_eq!(m.time(), 0.0);
+    assert_eq!(m.states(), FeedforwardState { z_pos: 20.0, z_neg: 10.0 });
+    // A previous sample at 2.249 s (hold the adaptation there by restoring the states) ...
     step(&mut m, 2.249, 1e-3);
+    m.z = FeedforwardState { z_pos: 20.0, z_neg: 10.0 };
+    // ... then the sample at 2.25 s: mid retract ramp, v_ref = -0.015,
+    // x_ref = 0.52 - 1.875e-3 = 0.518125, e = 0.018125.
+    // z_neg += 1e-3*200*(-0.015)*0.018125 = -5.4375e-5 (z_pos unchanged).
+    // u = 7*0.018125 + (10 - 5.4375e-5)*(-0.015) = 0.126875 - 0.149999184375 = -0.023124184375.
+    step(&mut m, 2.25, 1e-3);
     assert!(close(m.time(), 2.25, 1e-12));
     assert!(close(m.v_ref, -0.015, 1e-12));
     assert!(close(m.x_ref, 0.518125, 1e-12));
@@ -85,8 +93,8 @@ fn generator_time_origin_is_t0() {
     let mut b = AdaptiveFeedforward::default();
     init(&mut a, 0.0);
     init(&mut b, 100.0);
-    step(&mut a, 2.0, 0.25);
-    step(&mut b, 102.0, 0.25);
+    step(&mut a, 2.25, 0.25);
+    step(&mut b, 102.25, 0.25);
     assert_eq!(a.x_ref, b.x_ref);
     assert_eq!(a.v_ref, b.v_ref);
     assert!(close(a.v_ref, -0.015, 1e-12));
@@ -245,8 +253,8 @@ fn stuck_plant_keeps_states_bounded() {
 }
 
 /// A closed loop with an ideal, load-independent valve-cylinder: x' = u*Q_max/A with
-/// A = A_piston for u > 0 and A_annulus otherwise, integrated at 1 ms (Gauss-Seidel: plant step
-/// with the held u, then the controller sample at the new time).
+/// A = A_piston for u > 0 and A_annulus otherwise, integrated at 1 ms (Gauss-Seidel, controller
+/// first: the controller samples x(t), then the plant moves over [t, t + h) with the held u).
 fn ideal_loop(
     m: &mut AdaptiveFeedforward,
     t_end: f64,
@@ -259,10 +267,10 @@ fn ideal_loop(
     let n = (t_end / h).round() as usize;
     for k in 0..n {
         let t = k as f64 * h;
+        step(m, t, h);
+        each(t, m);
         let a = if m.u > 0.0 { ap } else { aa };
         m.x += h * m.u * q / a;
-        step(m, t, h);
-        each(t + h, m);
     }
 }
 

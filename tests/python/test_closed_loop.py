@@ -27,7 +27,7 @@ Q_MAX = 40e-3 / 60
 
 def rms_mm(res, t0, t1):
     m = (res.t >= t0) & (res.t <= t1)
-    return 1e3 * float(np.sqrt(np.mean(res.e_pos[m] ** 2)))
+    return 1e3 * float(np.sqrt(np.mean(res.ctrl["e"][m] ** 2)))
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +61,7 @@ def test_fixed_gain_rms_in_expected_band(runs):
 @pytest.mark.parametrize("law", ["mit_differential", "sign_sign_differential"])
 def test_adaptive_bounded_and_adapting_towards_theory(runs, law):
     res = runs[law]
-    e = np.abs(res.e_pos)
+    e = np.abs(res.ctrl["e"])
     assert np.all(np.isfinite(e)) and e.max() < 0.2, f"max |e| {e.max():.3f} m"
     # tracking improves: the last cycle is better than the first
     first = rms_mm(res, 2.0, 2.0 + PERIOD)

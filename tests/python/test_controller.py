@@ -1,12 +1,15 @@
 """The controller FMU alone through fmpy.simulate_fmu, checked against values computed here by hand.
 
-Semantics under test: fmpy sets the input x(t_k) and calls doStep(t_k, h); the outputs then are
-the controller sample at t_{k+1} = t_k + h computed from x(t_k), i.e.
-    e_{k+1} = x_ref(t_{k+1}) - x(t_k),
-    z_{k+1} = z_k + h * zdot(e_{k+1}, v_ref(t_{k+1}))        (backward Euler, active state only)
-    u_{k+1} = kp * e_{k+1} + z_active * v_ref(t_{k+1}),
-and the first sample (t_0) is valid right after exitInitializationMode. The reference path is
-recomputed from the plant spec §6.1 formulas with the spec defaults.
+Semantics under test (sample-and-hold): fmpy sets the input x(t_k) and calls doStep(t_k, h); the
+controller samples at t_k and the outputs recorded at t_{k+1} are that sample, the command held
+over [t_k, t_{k+1}):
+    e_k = x_ref(t_k) - x(t_k),
+    z_k = z_{k-1} + (t_k - t_{k-1}) * zdot(e_k, v_ref(t_k))   (backward Euler, active state only)
+    u_k = kp * e_k + z_active * v_ref(t_k).
+Sample 0 is valid right after exitInitializationMode (recorded at t_0) and the first doStep(t_0)
+repeats it (no time has passed), so the record at t_1 shows sample 0 too, the record at t_{k+1}
+sample k. The reference path is recomputed from the plant spec §6.1 formulas with the spec
+defaults.
 """
 
 import math
@@ -53,10 +56,10 @@ def hand_controller(law, z_pos0, z_neg0, deadband=None):
         zp, zn = z_pos0, z_neg0
     out = {k: np.zeros(n + 1) for k in OUTPUTS}
     for k in range(n + 1):
-        xr, vr = reference(t[k])
-        x_prev = x_input(t[k - 1]) if k > 0 else x_input(0.0)
-        e = xr - x_prev
-        if k > 0 and law != "fixed":
+        ts = t[max(k - 1, 0)]  # the sample shown in record k
+        xr, vr = reference(ts)
+        e = xr - x_input(ts)
+        if k >= 2 and law != "fixed":
             if law.startswith("mit"):
                 dz = H * GAMMA_MIT * vr * e
             else:
@@ -133,17 +136,17 @@ def test_controller_output_equals_hand_computation(ctrl_fmu, law, value, zp0, zn
 
 
 def test_fixed_law_sample_by_hand(ctrl_fmu):
-    """One sample written out fully: t = 3.0 s, fixed law.
+    """One sample written out fully: the sample at t = 3.0 s (recorded at 3.001 s), fixed law.
 
     x_ref(3.0) = 0.52 - (0.5*0.06*0.5^2 + 0.03*(1.0 - 0.5)) = 0.4975, v_ref = -0.03;
-    x(2.999) = 0.52 - 0.02*0.799 = 0.50402, e = -0.00652;
-    u = 7*(-0.00652) + (A_a/Q_max)*(-0.03) = -0.04564 - 0.441786... """
+    x(3.0) = 0.52 - 0.02*0.8 = 0.504, e = -0.0065;
+    u = 7*(-0.0065) + (A_a/Q_max)*(-0.03) = -0.0455 - 0.441786... """
     res = run_fmu(ctrl_fmu, {"law": 1})
-    k = 3000
+    k = 3001
     assert res["x_ref"][k] == pytest.approx(0.4975, abs=1e-12)
     assert res["v_ref"][k] == pytest.approx(-0.03, abs=1e-12)
-    assert res["e"][k] == pytest.approx(-0.00652, abs=1e-12)
-    assert res["u"][k] == pytest.approx(-0.04564 - 0.03 * A_ANNULUS / Q_MAX, abs=1e-9)
+    assert res["e"][k] == pytest.approx(-0.0065, abs=1e-12)
+    assert res["u"][k] == pytest.approx(-0.0455 - 0.03 * A_ANNULUS / Q_MAX, abs=1e-9)
     assert res["z_ff_neg"][k] == pytest.approx(14.7262, abs=1e-3)  # A_a/Q_max, spec §6.2
 
 
