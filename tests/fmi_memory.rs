@@ -55,6 +55,11 @@ fn thousand_instantiate_free_cycles_do_not_grow_memory() {
              {heap0} -> {heap1} B ({heap:+} B)",
             fmu.id
         );
+        if std::env::var_os("FMI_UNDER_VALGRIND").is_some() {
+            // valgrind replaces malloc (mallinfo2 reads 0) and has its own footprint; its leak
+            // check is the exact version of this test.
+            continue;
+        }
         assert!(rss < 1024, "{}: VmRSS grew by {rss} KiB", fmu.id);
         // A leak of 16 bytes per cycle would show; one FMU state is more than 400 bytes.
         assert!(

@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# Run the FMI C-ABI integration tests (tests/fmi_*.rs, which dlopen the packaged FMUs) under
+# valgrind memcheck: every invalid read/write, use of uninitialised memory, bad free or
+# definitely lost block is an error, and the script fails if there is any.
+#
+#   bash scripts/valgrind.sh            # all FMI test binaries, full property tests (~1.5 min)
+#   FMI_FUZZ_SCALE=0.1 bash scripts/valgrind.sh fmi_fuzz   # one binary, 1/10 of the cases
+#
+# The test binaries are built in release mode with debug info (profile.release has debug = 1);
+# the FMUs are the ones in target/fmu (built by scripts/build_fmus.sh, also release + debug info).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+if ! command -v valgrind >/dev/null; then
+    echo "valgrind is not installed (apt-get install -y valgrind)" >&2
+    exit 2
+fi
+for f in AdaptiveFeedforward KnuckleCylinder; do
+    if [ ! -f "target/fmu/$f.fmu" ]; then
+        echo "target/fmu/$f.fmu is missing: run bash scripts/build_fmus.sh first" >&2
+        exit 2
+    fi
+done
+
+tests=("$@")
+if [ ${#tests[@]} -eq 0 ]; then
+    tests=(fmi_sequence fmi_fuzz fmi_stress fmi_memory)
+fi
+export FMI_FUZZ_SCALE="${FMI_FUZZ_SCALE:-1}"
+export FMI_UNDER_VALGRIND=1
+
+args=()
+for t in "${tests[@]}"; do args+=(--test "$t"); done
+build_log=$(cargo test --release --no-run "${args[@]}" 2>&1) || {
+    echo "$build_log" >&2
+    exit 1
+}
+
+logdir=target/valgrind
+mkdir -p "$logdir"
+status=0
+for t in "${tests[@]}"; do
+    exe=$(echo "$build_log" | sed -n "s|.*Executable tests/$t.rs (\(.*\))|\1|p" | tail -1)
+    if [ -z "$exe" ]; then
+        echo "no executable for $t in the cargo output" >&2
+        exit 1
+    fi
+    log="$logdir/$t.log"
+    echo "== $t under valgrind (FMI_FUZZ_SCALE=$FMI_FUZZ_SCALE), log in $log"
+    start=$(date +%s)
+    rc=0
+    valgrind --tool=memcheck --leak-check=full --show-leak-kinds=definite \
+        --errors-for-leak-kinds=definite --error-exitcode=1 --track-origins=yes \
+        --log-file="$log" "$exe" --test-threads=1 -q >"$logdir/$t.out" 2>&1 || rc=$?
+    end=$(date +%s)
+    grep -E "ERROR SUMMARY|definitely lost|indirectly lost|possibly lost|All heap blocks were freed" "$log" \
+        | sed 's/^==[0-9]*== */   /'
+    grep -E "^test result" "$logdir/$t.out" | sed 's/^/   /' || true
+    echo "   exit code $rc, $((end - start)) s"
+    if [ "$rc" -ne 0 ]; then
+        status=1
+        tail -30 "$logdir/$t.out" >&2
+    fi
+done
+if [ "$status" -eq 0 ]; then
+    echo "valgrind: no errors, no definitely lost bytes"
+else
+    echo "valgrind: FAILED (see $logdir)" >&2
+fi
+exit "$status"
