@@ -1,7 +1,10 @@
 //! Write the FMUs: `fmu_pack <dir with the built .so files> <output dir>`.
 //! Used by `scripts/build_fmus.sh` after `cargo build --release`.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+
+/// Packages one model: (library, output dir) -> written FMU.
+type Packager = fn(&Path, &Path) -> Result<PathBuf, String>;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -12,7 +15,7 @@ fn main() {
             std::process::exit(2);
         }
     };
-    let jobs: [(&str, fn(&std::path::Path, &std::path::Path) -> Result<PathBuf, String>); 2] = [
+    let jobs: [(&str, Packager); 2] = [
         (
             "libadaptive_feedforward.so",
             fmi::package::write_fmu::<knuckle::controller::AdaptiveFeedforward>,
