@@ -5,6 +5,10 @@
 mod common;
 
 use common::*;
+use std::sync::Mutex;
+
+/// The tests of this binary measure the process heap: one at a time.
+static SERIAL: Mutex<()> = Mutex::new(());
 
 /// One full life of an instance: every kind of allocation the layer makes (instance, log
 /// messages, FMU states, serialized buffers, strings of a failed call).
@@ -39,6 +43,7 @@ fn cycle(fmu: &'static Fmu, k: usize) {
 
 #[test]
 fn thousand_instantiate_free_cycles_do_not_grow_memory() {
+    let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     for fmu in both() {
         for k in 0..200 {
             cycle(fmu, k); // warm-up: allocator arenas, lazy statics, the loaded library
@@ -65,6 +70,49 @@ fn thousand_instantiate_free_cycles_do_not_grow_memory() {
         assert!(
             heap < 16_000,
             "{}: {heap} B more allocated after 1000 cycles",
+            fmu.id
+        );
+    }
+}
+
+/// fmi2FreeInstance "frees all the allocated memory and other resources that have been
+/// allocated by the functions of the FMU interface" (FMI 2.0 §2.1.5), which includes FMU states
+/// the master did not free with fmi2FreeFMUstate.
+#[test]
+#[ignore = "layer gap (lead to decide): fmi2FreeInstance does not free FMU states the master did not free (the Reference FMUs do not either)"]
+fn free_instance_releases_outstanding_fmu_states() {
+    let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    if std::env::var_os("FMI_UNDER_VALGRIND").is_some() {
+        return; // mallinfo2 reads 0 under valgrind
+    }
+    for fmu in both() {
+        for _ in 0..20 {
+            Inst::initialized(fmu, "warm-up", &[]).free();
+        }
+        let heap0 = heap_in_use();
+        let i = Inst::initialized(fmu, "outstanding states", &[]);
+        for _ in 0..100 {
+            let (s, _leaked) = i.get_state();
+            i.ok(s, "fmi2GetFMUstate");
+        }
+        let (s, mut st) = i.get_state();
+        i.ok(s, "fmi2GetFMUstate");
+        let (s, bytes) = i.serialize(st);
+        i.ok(s, "fmi2SerializeFMUstate");
+        i.ok(i.free_state(&mut st), "fmi2FreeFMUstate");
+        for _ in 0..100 {
+            let (s, _leaked) = i.deserialize(&bytes);
+            i.ok(s, "fmi2DeSerializeFMUstate");
+        }
+        i.free();
+        let left = heap_in_use() as i64 - heap0 as i64;
+        eprintln!(
+            "{}: {left} B still allocated after fmi2FreeInstance",
+            fmu.id
+        );
+        assert!(
+            left < 4096,
+            "{}: {left} B of 200 FMU states outlive fmi2FreeInstance",
             fmu.id
         );
     }

@@ -38,6 +38,8 @@ for_both!(
     bad_step_arguments,
     bad_set_and_get_arguments,
     percent_and_hash_reach_the_logger_escaped,
+    whitespace_instance_name_is_refused,
+    foreign_instance_and_state_pointers_are_refused,
 );
 
 const N1: usize = 200;
@@ -1011,4 +1013,62 @@ fn percent_and_hash_reach_the_logger_escaped(fmu: &'static Fmu) {
             "{e:?}"
         );
     }
+}
+
+/// FMI 2.0 §2.1.5: instanceName "must be non-empty (in other words, must have at least one
+/// character that is no white space)".
+fn whitespace_instance_name_is_refused(fmu: &'static Fmu) {
+    for name in [" ", "   ", "\t\n"] {
+        let a = InstantiateArgs::new(fmu, name);
+        match Inst::try_new(fmu, &a) {
+            Ok(_) => panic!(
+                "{}: fmi2Instantiate accepted the instance name {name:?}",
+                fmu.id
+            ),
+            Err(log) => assert_logged(&log, ERROR, "fmi2Instantiate", &["instanceName"], fmu.id),
+        }
+    }
+}
+
+/// The other FMU's instance or FMU state (both FMUs are built on the same layer and may be
+/// loaded in one process) must not be taken for one of this FMU.
+fn foreign_instance_and_state_pointers_are_refused(fmu: &'static Fmu) {
+    let other = Inst::initialized(fmu.other(), "foreign", &[]);
+    other.run(0, 3, 0);
+    let api = &fmu.api;
+    let before = other.get_real(&fmu.other().output_vrs()).1;
+    unsafe {
+        let mut v = [0.0f64; 2];
+        let vr = [0u32, 1];
+        assert_eq!(
+            (api.get_real)(other.c, vr.as_ptr(), 2, v.as_mut_ptr()),
+            ERROR
+        );
+        assert_eq!((api.set_real)(other.c, vr.as_ptr(), 2, v.as_ptr()), ERROR);
+        assert_eq!((api.do_step)(other.c, 0.0, 1e-3, 1), ERROR);
+        assert_eq!((api.reset)(other.c), ERROR);
+        let mut st: FmuState = std::ptr::null_mut();
+        assert_eq!((api.get_fmu_state)(other.c, &mut st), ERROR);
+        assert!(st.is_null());
+    }
+    // The foreign instance was not touched.
+    let after = other.get_real(&fmu.other().output_vrs()).1;
+    assert_eq!(before, after);
+    other.run(3, 3, 0);
+    // A foreign FMU state is refused by every state function.
+    let (s, mut fst) = other.get_state();
+    other.ok(s, "fmi2GetFMUstate");
+    let i = Inst::initialized(fmu, "target", &[]);
+    let s = i.set_state(fst);
+    i.expect(s, ERROR, "fmi2SetFMUstate", &["not a state of this model"]);
+    i.ok(i.reset(), "fmi2Reset");
+    let mut n = 0usize;
+    let s = unsafe { (api.serialized_fmu_state_size)(i.c, fst, &mut n) };
+    i.expect(s, ERROR, "fmi2SerializedFMUstateSize", &[]);
+    i.ok(i.reset(), "fmi2Reset");
+    let mut p = fst;
+    let s = i.free_state(&mut p);
+    i.expect(s, ERROR, "fmi2FreeFMUstate", &[]);
+    assert_eq!(p, fst, "a foreign state pointer was cleared");
+    other.ok(other.free_state(&mut fst), "fmi2FreeFMUstate by its owner");
 }
