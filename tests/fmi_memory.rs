@@ -14,7 +14,7 @@ static SERIAL: Mutex<()> = Mutex::new(());
 /// messages, FMU states, serialized buffers, strings of a failed call).
 fn cycle(fmu: &'static Fmu, k: usize) {
     let mut a = InstantiateArgs::new(fmu, "cycle");
-    a.logging_on = k % 2 == 0;
+    a.logging_on = k & 1 == 0;
     let i = Inst::try_new(fmu, &a).expect("fmi2Instantiate");
     i.init(&[]);
     i.run(0, 5, 0);

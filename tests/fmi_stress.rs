@@ -17,7 +17,7 @@ fn hundred_instances_alternating(fmu: &'static Fmu) {
         .collect();
     let h = fmu.step_size();
     let outs = fmu.output_vrs();
-    let mut rows: Vec<Vec<Vec<u64>>> = vec![Vec::with_capacity(STEPS); n];
+    let mut rows: Vec<Vec<Vec<u64>>> = (0..n).map(|_| Vec::with_capacity(STEPS)).collect();
     for k in 0..STEPS {
         let t = k as f64 * h;
         for (j, i) in insts.iter().enumerate() {
