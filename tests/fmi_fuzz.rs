@@ -89,7 +89,7 @@ fn deserialize_never_accepts_garbage(fmu: &'static Fmu, seed: u64) {
             // Zero length.
             _ => Vec::new(),
         };
-        if good.iter().any(|g| *g == bytes) {
+        if good.contains(&bytes) {
             continue; // a mutation that happened to restore a valid buffer
         }
         let (s, p) = target.deserialize(&bytes);
