@@ -24,7 +24,7 @@ done
 
 tests=("$@")
 if [ ${#tests[@]} -eq 0 ]; then
-    tests=(fmi_sequence fmi_fuzz fmi_stress fmi_memory)
+    tests=(fmi_sequence fmi_fuzz fmi_params fmi_stress fmi_memory)
 fi
 export FMI_FUZZ_SCALE="${FMI_FUZZ_SCALE:-1}"
 export FMI_UNDER_VALGRIND=1

@@ -280,6 +280,19 @@ fn two_instances_differ_and_do_not_interfere(fmu: &'static Fmu) {
     assert_bitwise_equal(&ra, &solo_a, "A interleaved with B vs A alone");
     assert_bitwise_equal(&rb, &solo_b, "B interleaved with A vs B alone");
     assert_ne!(ra, rb, "{p} = {v} changed nothing");
+    // An error in A is logged to A's environment only and leaves B running.
+    let s = unsafe { (fmu.api.cancel_step)(a.c) };
+    a.expect(s, ERROR, "fmi2CancelStep", &[]);
+    assert!(
+        b.messages().is_empty(),
+        "B received A's messages: {:?}",
+        b.messages()
+    );
+    let t = N2 as f64 * h;
+    b.step_driven(t, h, 0);
+    let s = a.do_step(t, h);
+    a.expect(s, ERROR, "fmi2DoStep", &["error"]);
+    assert!(b.messages().is_empty());
 }
 
 fn fmu_state_rewind_replays_bitwise(fmu: &'static Fmu) {
