@@ -68,10 +68,19 @@ fn do_step_gives_the_sample_at_t() {
     // The first step from t0 repeats sample 0 (no time has passed since it): no increment.
     step(&mut m, 0.0, 1e-3);
     assert_eq!(m.time(), 0.0);
-    assert_eq!(m.states(), FeedforwardState { z_pos: 20.0, z_neg: 10.0 });
+    assert_eq!(
+        m.states(),
+        FeedforwardState {
+            z_pos: 20.0,
+            z_neg: 10.0
+        }
+    );
     // A previous sample at 2.249 s (hold the adaptation there by restoring the states) ...
     step(&mut m, 2.249, 1e-3);
-    m.z = FeedforwardState { z_pos: 20.0, z_neg: 10.0 };
+    m.z = FeedforwardState {
+        z_pos: 20.0,
+        z_neg: 10.0,
+    };
     // ... then the sample at 2.25 s: mid retract ramp, v_ref = -0.015,
     // x_ref = 0.52 - 1.875e-3 = 0.518125, e = 0.018125.
     // z_neg += 1e-3*200*(-0.015)*0.018125 = -5.4375e-5 (z_pos unchanged).
