@@ -374,3 +374,38 @@ fn logger_receives_escaped_text() {
     let (mut i, _) = toy();
     assert_eq!(i.set_debug_logging(true, &["logNothing"]), Status::Error);
 }
+
+#[test]
+fn packaging_is_deterministic_and_checks_the_guid() {
+    let dir = std::env::temp_dir().join(format!("fmi-pack-test-{}", std::process::id()));
+    let guid = fmi::guid::<Toy>().unwrap();
+    let lib = dir.join("libtoy.so");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(&lib, format!("\x7fELF fake library carrying {guid} inside")).unwrap();
+    let a = fmi::package::write_fmu::<Toy>(&lib, &dir.join("a")).unwrap();
+    let b = fmi::package::write_fmu::<Toy>(&lib, &dir.join("b")).unwrap();
+    let (ba, bb) = (std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    assert_eq!(ba, bb, "same inputs, same bytes");
+    assert_eq!(a.file_name().unwrap(), "Toy.fmu");
+    let mut zip = zip::ZipArchive::new(std::io::Cursor::new(ba)).unwrap();
+    let names: Vec<String> = (0..zip.len())
+        .map(|i| zip.by_index(i).unwrap().name().to_string())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "modelDescription.xml",
+            "binaries/linux64/Toy.so",
+            "documentation/index.html"
+        ]
+    );
+    let mut xml = String::new();
+    std::io::Read::read_to_string(&mut zip.by_name("modelDescription.xml").unwrap(), &mut xml)
+        .unwrap();
+    assert_eq!(xml, fmi::describe::<Toy>().unwrap().0);
+    // a binary built from other declarations is refused
+    std::fs::write(&lib, "no guid here").unwrap();
+    let e = fmi::package::write_fmu::<Toy>(&lib, &dir.join("c")).unwrap_err();
+    assert!(e.contains("does not contain GUID"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
