@@ -11,7 +11,7 @@ use common::calls::Driver;
 use common::rng::Rng;
 use common::spec::{self, State, F};
 use common::*;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 fn scale() -> f64 {
     std::env::var("FMI_FUZZ_SCALE")
@@ -229,4 +229,215 @@ fn splitmix_reference_values() {
     let mut r = Rng::new(0);
     assert_eq!(r.next_u64(), 0xE220_A839_7B1D_CDAF);
     assert_eq!(r.next_u64(), 0x6E78_9E6A_A1B9_65F4);
+}
+
+/// A serialized state cut at its payload (layout of fmi/src/snapshot.rs: magic "KFMUSTAT",
+/// version u32, GUID length u16, GUID, payload length u64, payload, SHA-256[..8] of all before).
+fn split_payload(buf: &[u8]) -> (Vec<u8>, Vec<u8>) {
+    assert_eq!(&buf[..8], b"KFMUSTAT", "unexpected serialized layout");
+    let glen = u16::from_le_bytes([buf[12], buf[13]]) as usize;
+    let head = 14 + glen;
+    let plen = u64::from_le_bytes(buf[head..head + 8].try_into().unwrap()) as usize;
+    assert_eq!(
+        head + 8 + plen + 8,
+        buf.len(),
+        "unexpected serialized layout"
+    );
+    (
+        buf[..head].to_vec(),
+        buf[head + 8..head + 8 + plen].to_vec(),
+    )
+}
+
+/// Reassemble with a correct length and checksum.
+fn forge(head: &[u8], payload: &[u8]) -> Vec<u8> {
+    let mut v = head.to_vec();
+    v.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    v.extend_from_slice(payload);
+    let sum = sha256::sha256(&v);
+    v.extend_from_slice(&sum[..8]);
+    v
+}
+
+/// Payloads modified behind a forged, valid checksum: the decoder and whatever follows must not
+/// panic, hang or crash; a changed version or GUID is still refused. With `step`, every
+/// restored state is also stepped, and an fmi2OK step must give finite outputs.
+fn forged_checksums(fmu: &'static Fmu, seed: u64, step: bool) {
+    let cases = scaled(3000);
+    let mut rng = Rng::new(seed);
+    let good = valid_buffer(fmu, 100, 1);
+    let (head, payload) = split_payload(&good);
+    assert_eq!(
+        forge(&head, &payload),
+        good,
+        "layout or SHA-256 of the harness is wrong"
+    );
+    let i = Inst::new(fmu, "forged");
+    // Another format version, or the other FMU's GUID, with a valid checksum: refused.
+    let mut h2 = head.clone();
+    h2[8] ^= 0x40;
+    let (s, _) = i.deserialize(&forge(&h2, &payload));
+    i.expect(s, ERROR, "fmi2DeSerializeFMUstate", &["format version"]);
+    let og = fmu.other().guid().as_bytes();
+    let mut h3 = head[..12].to_vec();
+    h3.extend_from_slice(&(og.len() as u16).to_le_bytes());
+    h3.extend_from_slice(og);
+    let (s, _) = i.deserialize(&forge(&h3, &payload));
+    i.expect(s, ERROR, "fmi2DeSerializeFMUstate", &["another model"]);
+    let h = fmu.step_size();
+    let outs = fmu.output_vrs();
+    let (mut accepted, mut restored, mut stepped) = (0, 0, 0);
+    for case in 0..cases {
+        let mut p = payload.clone();
+        match rng.below(4) {
+            0 => {
+                for _ in 0..1 + rng.below(4) {
+                    let k = rng.below(p.len());
+                    p[k] ^= 1 + rng.below(255) as u8;
+                }
+            }
+            1 => p.truncate(rng.below(p.len())),
+            2 => {
+                let n = 1 + rng.below(32);
+                p.extend(rng.bytes(n));
+            }
+            _ => {
+                let k = rng.below(p.len());
+                let n = rng.below(p.len() - k + 1);
+                let r = rng.bytes(n);
+                p[k..k + n].copy_from_slice(&r);
+            }
+        }
+        let who = format!("{} forged case {case}", fmu.id);
+        if std::env::var_os("FMI_TRACE").is_some() {
+            eprintln!("{who}");
+        }
+        let t0 = Instant::now();
+        let (s, mut st) = i.deserialize(&forge(&head, &p));
+        let mut log = i.take_log();
+        if s == OK {
+            accepted += 1;
+            let s = i.set_state(st);
+            log.extend(i.take_log());
+            if s == OK {
+                restored += 1;
+                let _ = i.get_real(&outs);
+                for k in 0..if step { 5 } else { 0 } {
+                    let mut t = f64::NAN;
+                    let s = unsafe { (fmu.api.get_real_status)(i.c, LAST_SUCCESSFUL_TIME, &mut t) };
+                    log.extend(i.take_log());
+                    if s != OK {
+                        break;
+                    }
+                    let t1 = Instant::now();
+                    let s = i.do_step(t, h);
+                    let dt = t1.elapsed();
+                    log.extend(i.take_log());
+                    assert!(dt < Duration::from_secs(2), "{who}: fmi2DoStep took {dt:?}");
+                    if s != OK {
+                        break;
+                    }
+                    stepped += 1;
+                    let (s, y) = i.get_real(&outs);
+                    assert!(
+                        s != OK || y.iter().all(|x| x.is_finite()),
+                        "{who}: step {k} answered fmi2OK, outputs {y:?}"
+                    );
+                }
+            }
+            i.ok(i.free_state(&mut st), "fmi2FreeFMUstate");
+            i.ok(i.reset(), "fmi2Reset");
+            i.take_log();
+        } else {
+            assert_eq!(s, ERROR, "{who}: {}", status_name(s));
+            assert_logged(&log, ERROR, "fmi2DeSerializeFMUstate", &[], &who);
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(2),
+            "{who}: took {:?}",
+            t0.elapsed()
+        );
+        for e in &log {
+            assert!(!e.text().contains("panic"), "{who}: {e:?}");
+        }
+    }
+    eprintln!(
+        "{}: {cases} forged payloads: {accepted} decoded, {restored} restored, {stepped} steps \
+         taken after a restore",
+        fmu.id
+    );
+}
+
+#[test]
+fn controller_forged_checksums() {
+    forged_checksums(controller(), 21, false);
+}
+
+#[test]
+fn plant_forged_checksums() {
+    forged_checksums(plant(), 22, false);
+}
+
+/// The child half of the stepping variant (a forged state may hang the FMU, so it runs in a
+/// process of its own that the parent can kill).
+#[test]
+#[ignore = "started as a subprocess by *_forged_states_step_safely"]
+fn child_forged_steps() {
+    match std::env::var("FMI_CHILD_FMU").as_deref() {
+        Ok(CONTROLLER) => forged_checksums(controller(), 31, true),
+        Ok(PLANT) => forged_checksums(plant(), 32, true),
+        _ => {}
+    }
+}
+
+fn forged_states_step_safely(fmu: &'static Fmu) {
+    let dir = repo_root().join("target").join("fmi-tests");
+    std::fs::create_dir_all(&dir).unwrap();
+    let err_path = dir.join(format!("{}-{}-forged.stderr", std::process::id(), fmu.id));
+    let err_file = std::fs::File::create(&err_path).unwrap();
+    let mut child = std::process::Command::new(std::env::current_exe().unwrap())
+        .args(["child_forged_steps", "--exact", "--ignored", "--nocapture"])
+        .env("FMI_CHILD_FMU", fmu.id)
+        .stdout(std::process::Stdio::null())
+        .stderr(err_file)
+        .spawn()
+        .expect("cannot start the child process");
+    // Normally done in well under a second; a hang in fmi2DoStep never returns.
+    let deadline = Instant::now() + Duration::from_secs(20);
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break Some(s);
+        }
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            let _ = child.wait();
+            break None;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let err = std::fs::read_to_string(&err_path).unwrap_or_default();
+    let _ = std::fs::remove_file(&err_path);
+    let why: String = err
+        .lines()
+        .skip_while(|l| !l.contains("panicked at"))
+        .take(3)
+        .collect::<Vec<_>>()
+        .join("\n");
+    match status {
+        None => panic!(
+            "{}: stepping forged FMU states hung (killed after 20 s)",
+            fmu.id
+        ),
+        Some(s) => assert!(s.success(), "{}: child failed ({s}): {why}", fmu.id),
+    }
+}
+
+#[test]
+fn controller_forged_states_step_safely() {
+    forged_states_step_safely(controller());
+}
+
+#[test]
+fn plant_forged_states_step_safely() {
+    forged_states_step_safely(plant());
 }

@@ -9,6 +9,7 @@
 
 pub mod calls;
 pub mod rng;
+pub mod sha256;
 pub mod spec;
 
 use model_description::{Causality, ModelDescription, VariableKind};
