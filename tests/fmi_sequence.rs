@@ -40,6 +40,8 @@ for_both!(
     percent_and_hash_reach_the_logger_escaped,
     whitespace_instance_name_is_refused,
     foreign_instance_and_state_pointers_are_refused,
+    declared_start_values_match_the_binary,
+    invalid_utf8_and_huge_counts_are_refused,
 );
 
 const N1: usize = 200;
@@ -1084,4 +1086,116 @@ fn foreign_instance_and_state_pointers_are_refused(fmu: &'static Fmu) {
     i.expect(s, ERROR, "fmi2FreeFMUstate", &[]);
     assert_eq!(p, fst, "a foreign state pointer was cleared");
     other.ok(other.free_state(&mut fst), "fmi2FreeFMUstate by its owner");
+}
+
+/// Every variable of modelDescription.xml is readable with the getter of its type, and every
+/// declared start value is what the binary holds in initialization mode.
+fn declared_start_values_match_the_binary(fmu: &'static Fmu) {
+    let i = Inst::new(fmu, "starts");
+    i.ok(i.setup(0.0, None), "fmi2SetupExperiment");
+    i.ok(i.enter_init(), "fmi2EnterInitializationMode");
+    let mut checked = 0;
+    for v in fmu.vars() {
+        let vr = [v.vr];
+        let got: f64 = unsafe {
+            match v.type_name {
+                "Real" => {
+                    let mut x = f64::NAN;
+                    i.ok((fmu.api.get_real)(i.c, vr.as_ptr(), 1, &mut x), &v.name);
+                    x
+                }
+                "Integer" | "Enumeration" => {
+                    let mut x: c_int = -999;
+                    i.ok((fmu.api.get_integer)(i.c, vr.as_ptr(), 1, &mut x), &v.name);
+                    x as f64
+                }
+                "Boolean" => {
+                    let mut x: c_int = -999;
+                    i.ok((fmu.api.get_boolean)(i.c, vr.as_ptr(), 1, &mut x), &v.name);
+                    assert!(x == 0 || x == 1, "{}: fmi2Boolean {x}", v.name);
+                    x as f64
+                }
+                _ => {
+                    let mut p: *const c_char = std::ptr::null();
+                    i.ok((fmu.api.get_string)(i.c, vr.as_ptr(), 1, &mut p), &v.name);
+                    assert!(!p.is_null());
+                    continue;
+                }
+            }
+        };
+        if let Some(start) = v.start {
+            assert_eq!(
+                got.to_bits(),
+                start.to_bits(),
+                "{}: binary {got}, modelDescription.xml start {start}",
+                v.name
+            );
+            checked += 1;
+        }
+        if let (Some(lo), Some(hi)) = (v.min, v.max) {
+            assert!(lo <= hi, "{}: min {lo} > max {hi}", v.name);
+        }
+    }
+    assert!(checked > 10, "only {checked} start values");
+}
+
+fn invalid_utf8_and_huge_counts_are_refused(fmu: &'static Fmu) {
+    // Instance name and GUID that are not UTF-8.
+    let log: Box<LogSink> = Box::new(std::sync::Mutex::new(Vec::new()));
+    let cb = CallbackFunctions {
+        logger: logger_ptr(),
+        allocate_memory: std::ptr::null(),
+        free_memory: std::ptr::null(),
+        step_finished: std::ptr::null(),
+        component_environment: &*log as *const LogSink as *mut std::ffi::c_void,
+    };
+    let bad = [0xffu8, 0xfe, 0];
+    let name = CString::new("utf8").unwrap();
+    let guid = CString::new(fmu.guid()).unwrap();
+    unsafe {
+        let c = (fmu.api.instantiate)(
+            bad.as_ptr().cast(),
+            CO_SIMULATION,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &cb,
+            0,
+            0,
+        );
+        assert!(c.is_null(), "a non-UTF-8 instance name was accepted");
+        let c = (fmu.api.instantiate)(
+            name.as_ptr(),
+            CO_SIMULATION,
+            bad.as_ptr().cast(),
+            std::ptr::null(),
+            &cb,
+            0,
+            0,
+        );
+        assert!(c.is_null(), "a non-UTF-8 GUID was accepted");
+    }
+    let entries = std::mem::take(&mut *log.lock().unwrap());
+    assert_logged(
+        &entries,
+        ERROR,
+        "fmi2Instantiate",
+        &["instanceName", "UTF-8"],
+        fmu.id,
+    );
+    assert_logged(
+        &entries,
+        ERROR,
+        "fmi2Instantiate",
+        &["fmuGUID", "UTF-8"],
+        fmu.id,
+    );
+    // A count that no array can have.
+    let i = Inst::initialized(fmu, "huge", &[]);
+    let vr = [fmu.output_vrs()[0]];
+    let mut v = [0.0];
+    let s = unsafe { (fmu.api.get_real)(i.c, vr.as_ptr(), usize::MAX, v.as_mut_ptr()) };
+    i.expect(s, ERROR, "fmi2GetReal", &["too large"]);
+    i.ok(i.reset(), "fmi2Reset");
+    let s = unsafe { (fmu.api.set_real)(i.c, vr.as_ptr(), usize::MAX / 4, v.as_ptr()) };
+    i.expect(s, ERROR, "fmi2SetReal", &["too large"]);
 }
