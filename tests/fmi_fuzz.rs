@@ -378,6 +378,13 @@ fn plant_forged_checksums() {
     forged_checksums(plant(), 22, false);
 }
 
+/// Fails today: a decodable payload is accepted by fmi2DeSerializeFMUstate/fmi2SetFMUstate without
+/// re-checking the model's invariants (only the time is checked). Plant: a forged
+/// `h_int` = 1e-121 makes `advance` split a step into usize::MAX substeps, fmi2DoStep never
+/// returns. Controller: fmi2OK with NaN outputs. Layer fix: a `Model` hook (e.g.
+/// `validate_state`) called after decoding, refusing with fmi2Error; plant: also bound the
+/// substep count.
+///
 /// The child half of the stepping variant (a forged state may hang the FMU, so it runs in a
 /// process of its own that the parent can kill).
 #[test]
