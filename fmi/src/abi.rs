@@ -210,8 +210,11 @@ pub unsafe fn instantiate<M: Model>(
             f: logger,
             env: f.componentEnvironment,
         };
+        // FMI 2.0 §2.1.5: instanceName must have at least one character that is no white space.
         let name = match arg_str(instance_name, "instanceName") {
-            Ok("") => Err("instanceName is empty".to_string()),
+            Ok(n) if n.trim().is_empty() => {
+                Err("instanceName is empty or only white space".to_string())
+            }
             other => other.map(str::to_string),
         };
         let name = match name {
@@ -271,6 +274,7 @@ pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
     let _ = catch_unwind(AssertUnwindSafe(|| {
         let mut comp = Box::from_raw(c as *mut Component<M>);
         comp.tag = 0;
+        free_owned_states(&mut comp.inst);
         drop(comp);
     }));
 }
@@ -482,12 +486,58 @@ pub unsafe fn set_string<M: Model>(
     })
 }
 
-unsafe fn snapshot_ref<'a, M: Model>(s: fmi2FMUstate, guid: &str) -> Option<&'a mut Snapshot<M>> {
+/// The FMU states an instance created are registered in it (`Instance::owned_states`): they are
+/// recognised without dereferencing anything, freed with the instance (FMI 2.0 §2.1.5:
+/// fmi2FreeInstance frees all memory the FMU interface allocated) and only freed through it.
+fn owns<M: Model>(inst: &Instance<M>, s: fmi2FMUstate) -> bool {
+    !s.is_null() && inst.owned_states.contains(&(s as usize))
+}
+
+/// A state of this instance, or (for fmi2SetFMUstate and serialization only) a live state of
+/// another instance of the same model, recognised by its tag and GUID.
+unsafe fn snapshot_ref<'a, M: Model>(
+    inst: &Instance<M>,
+    s: fmi2FMUstate,
+) -> Option<&'a mut Snapshot<M>> {
+    if owns(inst, s) {
+        return Some(&mut *(s as *mut Snapshot<M>));
+    }
     if s.is_null() || !(s as usize).is_multiple_of(std::mem::align_of::<Snapshot<M>>()) {
         return None;
     }
     let snap = &mut *(s as *mut Snapshot<M>);
-    snap.belongs_to(guid).then_some(snap)
+    snap.belongs_to(inst.guid()).then_some(snap)
+}
+
+/// Store `snap` in `*state`: overwrite a state of this instance, or allocate and register a new
+/// one when `*state` is NULL. Any other non-NULL pointer is refused and left as it is.
+unsafe fn store_state<M: Model>(
+    inst: &mut Instance<M>,
+    func: &str,
+    state: *mut fmi2FMUstate,
+    snap: Snapshot<M>,
+) -> Status {
+    if owns(inst, *state) {
+        *(*state as *mut Snapshot<M>) = snap;
+    } else if !(*state).is_null() {
+        return inst.fail(
+            func,
+            "*FMUstate is neither NULL nor a state created by this instance",
+        );
+    } else {
+        let p = Box::into_raw(Box::new(snap));
+        inst.owned_states.push(p as usize);
+        *state = p as fmi2FMUstate;
+    }
+    Status::Ok
+}
+
+/// Free every FMU state the instance still owns (at fmi2FreeInstance).
+unsafe fn free_owned_states<M: Model>(inst: &mut Instance<M>) {
+    for p in inst.owned_states.drain(..) {
+        let mut snap = Box::from_raw(p as *mut Snapshot<M>);
+        snap.invalidate();
+    }
 }
 
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
@@ -500,14 +550,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
             Ok(s) => s,
             Err(s) => return s,
         };
-        if let Some(existing) = snapshot_ref::<M>(*state, inst.guid()) {
-            *existing = snap;
-        } else if !(*state).is_null() {
-            return inst.fail(F, "*FMUstate is neither NULL nor a state of this model");
-        } else {
-            *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
-        }
-        Status::Ok
+        store_state(inst, F, state, snap)
     })
 }
 
@@ -516,7 +559,7 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> 
         if let Err(s) = inst.check(Func::SetFmuState, "fmi2SetFMUstate") {
             return s;
         }
-        match snapshot_ref::<M>(state, inst.guid()) {
+        match snapshot_ref::<M>(inst, state) {
             Some(snap) => inst.set_state(snap),
             None => inst.fail(
                 "fmi2SetFMUstate",
@@ -538,14 +581,21 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
         if (*state).is_null() {
             return Status::Ok;
         }
-        match snapshot_ref::<M>(*state, inst.guid()) {
-            Some(snap) => {
-                snap.invalidate();
-                drop(Box::from_raw(snap as *mut Snapshot<M>));
-                *state = std::ptr::null_mut();
-                Status::Ok
-            }
-            None => inst.fail(F, "*FMUstate is not a state of this model"),
+        let p = *state as usize;
+        if owns(inst, *state) {
+            inst.owned_states.retain(|&q| q != p);
+            let mut snap = Box::from_raw(*state as *mut Snapshot<M>);
+            snap.invalidate();
+            drop(snap);
+            *state = std::ptr::null_mut();
+            Status::Ok
+        } else if snapshot_ref::<M>(inst, *state).is_some() {
+            inst.fail(
+                F,
+                "*FMUstate was created by another instance; free it through that instance",
+            )
+        } else {
+            inst.fail(F, "*FMUstate is not a state of this model")
         }
     })
 }
@@ -560,7 +610,7 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
         if size.is_null() {
             return inst.fail(F, "size is NULL");
         }
-        let Some(snap) = snapshot_ref::<M>(state, inst.guid()) else {
+        let Some(snap) = snapshot_ref::<M>(inst, state) else {
             return inst.fail(F, "FMUstate is NULL or not a state of this model");
         };
         match inst.serialize(snap) {
@@ -581,7 +631,7 @@ pub unsafe fn serialize_fmu_state<M: Model>(
 ) -> fmi2Status {
     with::<M>(c, "fmi2SerializeFMUstate", |inst| {
         const F: &str = "fmi2SerializeFMUstate";
-        let Some(snap) = snapshot_ref::<M>(state, inst.guid()) else {
+        let Some(snap) = snapshot_ref::<M>(inst, state) else {
             return inst.fail(F, "FMUstate is NULL or not a state of this model");
         };
         let bytes = match inst.serialize(snap) {
@@ -627,12 +677,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
             Ok(s) => s,
             Err(s) => return s,
         };
-        if let Some(existing) = snapshot_ref::<M>(*state, inst.guid()) {
-            *existing = snap;
-        } else {
-            *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
-        }
-        Status::Ok
+        store_state(inst, F, state, snap)
     })
 }
 

@@ -118,6 +118,8 @@ pub struct Instance<M: Model> {
     dirty: bool,
     /// Buffers behind the pointers returned by fmi2GetString (valid until the next call).
     pub(crate) strings: Vec<CString>,
+    /// Addresses of the FMU states this instance allocated and has not freed (see `abi.rs`).
+    pub(crate) owned_states: Vec<usize>,
 }
 
 /// Adapter that lets a model hook log through the instance's sink.
@@ -155,6 +157,7 @@ impl<M: Model> Instance<M> {
             preview: None,
             dirty: true,
             strings: Vec::new(),
+            owned_states: Vec::new(),
         }
     }
 
@@ -650,9 +653,71 @@ impl<M: Model> Instance<M> {
     pub fn deserialize(&mut self, bytes: &[u8]) -> Result<Snapshot<M>, Status> {
         const F: &str = "fmi2DeSerializeFMUstate";
         self.check(Func::DeSerializeFmuState, F)?;
-        match snapshot::deserialize::<M>(self.guid, bytes) {
+        let checked = snapshot::deserialize::<M>(self.guid, bytes).and_then(|mut core| {
+            self.check_restored(&mut core)?;
+            Ok(core)
+        });
+        match checked {
             Ok(core) => Ok(Snapshot::new(self.guid, core)),
             Err(e) => Err(self.fail(F, &e)),
         }
+    }
+
+    /// A decoded state is used only if it is one this FMU could have reached: finite times, every
+    /// declared variable finite and within its declared range, and the model's own checks.
+    fn check_restored(&self, core: &mut Core<M>) -> Result<(), String> {
+        let bad = |what: String| Err(format!("serialized FMU state is inconsistent: {what}"));
+        for (what, t) in [
+            ("start time", core.start_time),
+            ("last successful time", core.last_successful_time),
+        ] {
+            if !t.is_finite() {
+                return bad(format!("{what} is {t}"));
+            }
+        }
+        if let Some(stop) = core.stop_time {
+            if stop.is_nan() || stop < core.start_time {
+                return bad(format!("stop time {stop} is not after the start time"));
+            }
+        }
+        let initialized = !matches!(
+            core.state,
+            MachineState::Instantiated | MachineState::InitializationMode
+        );
+        if core.initialized != initialized && core.state != MachineState::Error {
+            return bad(format!(
+                "state {} contradicts the initialization flag",
+                core.state.name()
+            ));
+        }
+        for v in &self.vars {
+            match &v.access {
+                Access::Real(get, _) => {
+                    let x = get(&core.model);
+                    if !x.is_finite() {
+                        return bad(format!("{} is {x}", v.name));
+                    }
+                    if v.min.is_some_and(|lo| x < lo) || v.max.is_some_and(|hi| x > hi) {
+                        return bad(format!("{} = {x} is outside its range", v.name));
+                    }
+                }
+                Access::Enumeration(t, get, _) => {
+                    let n = get(&core.model);
+                    if n < 1 || n as usize > t.items.len() {
+                        return bad(format!("{} = {n} is not an item of {}", v.name, t.name));
+                    }
+                }
+                Access::Integer(get, _) => {
+                    let n = get(&core.model) as f64;
+                    if v.min.is_some_and(|lo| n < lo) || v.max.is_some_and(|hi| n > hi) {
+                        return bad(format!("{} = {n} is outside its range", v.name));
+                    }
+                }
+                Access::Boolean(..) | Access::String(..) => {}
+            }
+        }
+        core.model
+            .validate_restored(core.initialized)
+            .map_err(|e| format!("serialized FMU state is inconsistent: {e}"))
     }
 }

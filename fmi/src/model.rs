@@ -100,6 +100,13 @@ pub trait Model: Default + Clone + Serialize + DeserializeOwned + Send + 'static
     fn initialize(&mut self, t0: f64, log: &mut dyn Log) -> Result<(), ModelError>;
     /// Advance from `t` to `t + h`.
     fn do_step(&mut self, t: f64, h: f64, log: &mut dyn Log) -> Result<(), ModelError>;
+    /// Check a state decoded by fmi2DeSerializeFMUstate before it is used. The buffer may come
+    /// from anywhere (its checksum only proves it was not damaged in transit), so verify that it
+    /// is a state the model could have reached and rebuild everything derived from the
+    /// parameters instead of trusting it. `initialized` tells whether the state was taken after
+    /// fmi2ExitInitializationMode. The layer has already checked that every declared variable
+    /// is finite and within its declared range. An `Err` refuses the buffer.
+    fn validate_restored(&mut self, initialized: bool) -> Result<(), String>;
 }
 
 /// An enumeration type: its XML name and its items `(name, description)`; item k has value k+1.

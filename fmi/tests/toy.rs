@@ -93,6 +93,14 @@ impl Model for Toy {
         self.y = 0.0;
         Ok(())
     }
+    fn validate_restored(&mut self, _initialized: bool) -> Result<(), String> {
+        // All of the toy's state is declared variables, which the layer checks; k is bounded.
+        if self.k > 100.0 {
+            return Err("k above 100".into());
+        }
+        self.two_k = 2.0 * self.k;
+        Ok(())
+    }
     fn do_step(&mut self, _t: f64, h: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
         if self.u > 9.0 {
             return Err(ModelError::Discard("u too large for this toy".into()));

@@ -733,6 +733,36 @@ impl Model for AdaptiveFeedforward {
         Ok(())
     }
 
+    fn validate_restored(&mut self, initialized: bool) -> Result<(), String> {
+        // The layer checked the declared variables; the rest is rebuilt from the parameters or
+        // checked here, so that a forged buffer cannot produce a state `initialize` could not.
+        if !initialized {
+            return Ok(());
+        }
+        let (law, path) = self.validate().map_err(|e| e.message().to_string())?;
+        self.calculate();
+        self.active_law = law;
+        self.path = path;
+        self.gains = self.collect_gains();
+        for (what, v) in [
+            ("z_ff_pos state", self.z.z_pos),
+            ("z_ff_neg state", self.z.z_neg),
+            ("reference time origin", self.t_start),
+            ("sample time", self.time),
+        ] {
+            if !v.is_finite() {
+                return Err(format!("{what} is {v}"));
+            }
+        }
+        if self.time < self.t_start {
+            return Err(format!(
+                "sample time {} is before the start {}",
+                self.time, self.t_start
+            ));
+        }
+        Ok(())
+    }
+
     fn do_step(&mut self, t: f64, h: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
         if !(h.is_finite() && h > 0.0 && t.is_finite()) {
             return Err(ModelError::Discard(format!(

@@ -338,6 +338,29 @@ impl Model for KnuckleCylinder {
         Ok(())
     }
 
+    fn validate_restored(&mut self, initialized: bool) -> Result<(), String> {
+        // The layer checked the declared variables (parameters, inputs, outputs); the derived
+        // constants are rebuilt from the parameters and the states checked here, so that a
+        // forged buffer cannot produce a state `initialize` could not.
+        self.d = self.p.derived();
+        self.c = Consts::new(&self.p);
+        if !initialized {
+            return Ok(());
+        }
+        self.p.validate()?;
+        if !self.initialized {
+            return Err("the model was not initialized".to_string());
+        }
+        if !(self.y.iter().all(|v| v.is_finite())
+            && self.t.is_finite()
+            && self.pc_hint.s.is_finite()
+            && self.pc_hint.g.is_finite())
+        {
+            return Err("non-finite state".to_string());
+        }
+        Ok(())
+    }
+
     fn do_step(&mut self, _t: f64, h: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
         if !self.initialized {
             return Err(ModelError::Error(

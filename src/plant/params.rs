@@ -348,9 +348,11 @@ impl Params {
                 p.stroke
             ));
         }
-        if !(1e-8..=1e-3).contains(&p.h_int) {
+        // The lower bound keeps a 1 s communication step below 1e6 substeps (a fraction of a
+        // second): no step can hang the importer.
+        if !(1e-6..=1e-3).contains(&p.h_int) {
             return Err(format!(
-                "parameter h_int must be in [1e-8, 1e-3] s (got {}); RK4 is unstable above ~3.3e-4 s",
+                "parameter h_int must be in [1e-6, 1e-3] s (got {}); RK4 is unstable above ~3.3e-4 s",
                 p.h_int
             ));
         }
