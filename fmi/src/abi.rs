@@ -339,17 +339,48 @@ pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
     with::<M>(c, "fmi2Reset", |i| i.reset())
 }
 
+/// [`with`] for a Get call: check both array arguments, then run `f` on them.
+unsafe fn with_get<M: Model, T>(
+    c: fmi2Component,
+    func: &'static str,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *mut T,
+    f: impl FnOnce(&mut Instance<M>, &[u32], &mut [T]) -> Status,
+) -> fmi2Status {
+    with::<M>(c, func, |inst| {
+        match (arg_slice(vr, n, "vr"), arg_slice_mut(v, n, "value")) {
+            (Ok(vr), Ok(v)) => f(inst, vr, v),
+            (Err(e), _) | (_, Err(e)) => inst.fail(func, &e),
+        }
+    })
+}
+
+/// [`with`] for a Set call: check both array arguments, then run `f` on them.
+unsafe fn with_set<M: Model, T>(
+    c: fmi2Component,
+    func: &'static str,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *const T,
+    f: impl FnOnce(&mut Instance<M>, &[u32], &[T]) -> Status,
+) -> fmi2Status {
+    with::<M>(c, func, |inst| {
+        match (arg_slice(vr, n, "vr"), arg_slice(v, n, "value")) {
+            (Ok(vr), Ok(v)) => f(inst, vr, v),
+            (Err(e), _) | (_, Err(e)) => inst.fail(func, &e),
+        }
+    })
+}
+
 pub unsafe fn get_real<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     n: usize,
     v: *mut fmi2Real,
 ) -> fmi2Status {
-    with::<M>(c, "fmi2GetReal", |inst| {
-        match (arg_slice(vr, n, "vr"), arg_slice_mut(v, n, "value")) {
-            (Ok(vr), Ok(v)) => inst.get_real(vr, v),
-            (Err(e), _) | (_, Err(e)) => inst.fail("fmi2GetReal", &e),
-        }
+    with_get::<M, _>(c, "fmi2GetReal", vr, n, v, |inst, vr, v| {
+        inst.get_real(vr, v)
     })
 }
 
@@ -359,15 +390,12 @@ pub unsafe fn get_integer<M: Model>(
     n: usize,
     v: *mut fmi2Integer,
 ) -> fmi2Status {
-    with::<M>(c, "fmi2GetInteger", |inst| {
-        match (arg_slice(vr, n, "vr"), arg_slice_mut(v, n, "value")) {
-            (Ok(vr), Ok(v)) => inst.get("fmi2GetInteger", Kind::Integer, vr, &mut |k, g| {
-                if let Got::Integer(x) = g {
-                    v[k] = x;
-                }
-            }),
-            (Err(e), _) | (_, Err(e)) => inst.fail("fmi2GetInteger", &e),
-        }
+    with_get::<M, _>(c, "fmi2GetInteger", vr, n, v, |inst, vr, v| {
+        inst.get("fmi2GetInteger", Kind::Integer, vr, &mut |k, g| {
+            if let Got::Integer(x) = g {
+                v[k] = x;
+            }
+        })
     })
 }
 
@@ -377,15 +405,12 @@ pub unsafe fn get_boolean<M: Model>(
     n: usize,
     v: *mut fmi2Boolean,
 ) -> fmi2Status {
-    with::<M>(c, "fmi2GetBoolean", |inst| {
-        match (arg_slice(vr, n, "vr"), arg_slice_mut(v, n, "value")) {
-            (Ok(vr), Ok(v)) => inst.get("fmi2GetBoolean", Kind::Boolean, vr, &mut |k, g| {
-                if let Got::Boolean(x) = g {
-                    v[k] = if x { fmi2True } else { fmi2False };
-                }
-            }),
-            (Err(e), _) | (_, Err(e)) => inst.fail("fmi2GetBoolean", &e),
-        }
+    with_get::<M, _>(c, "fmi2GetBoolean", vr, n, v, |inst, vr, v| {
+        inst.get("fmi2GetBoolean", Kind::Boolean, vr, &mut |k, g| {
+            if let Got::Boolean(x) = g {
+                v[k] = if x { fmi2True } else { fmi2False };
+            }
+        })
     })
 }
 
@@ -395,25 +420,20 @@ pub unsafe fn get_string<M: Model>(
     n: usize,
     v: *mut fmi2String,
 ) -> fmi2Status {
-    with::<M>(c, "fmi2GetString", |inst| {
-        match (arg_slice(vr, n, "vr"), arg_slice_mut(v, n, "value")) {
-            (Ok(vr), Ok(v)) => {
-                let mut texts = vec![CString::default(); vr.len()];
-                let s = inst.get("fmi2GetString", Kind::String, vr, &mut |k, g| {
-                    if let Got::String(x) = g {
-                        texts[k] = c_text(&x);
-                    }
-                });
-                if s == Status::Ok {
-                    for (k, t) in texts.iter().enumerate() {
-                        v[k] = t.as_ptr();
-                    }
-                    inst.strings = texts;
-                }
-                s
+    with_get::<M, _>(c, "fmi2GetString", vr, n, v, |inst, vr, v| {
+        let mut texts = vec![CString::default(); vr.len()];
+        let s = inst.get("fmi2GetString", Kind::String, vr, &mut |k, g| {
+            if let Got::String(x) = g {
+                texts[k] = c_text(&x);
             }
-            (Err(e), _) | (_, Err(e)) => inst.fail("fmi2GetString", &e),
+        });
+        if s == Status::Ok {
+            for (k, t) in texts.iter().enumerate() {
+                v[k] = t.as_ptr();
+            }
+            inst.strings = texts;
         }
+        s
     })
 }
 
@@ -423,11 +443,8 @@ pub unsafe fn set_real<M: Model>(
     n: usize,
     v: *const fmi2Real,
 ) -> fmi2Status {
-    with::<M>(c, "fmi2SetReal", |inst| {
-        match (arg_slice(vr, n, "vr"), arg_slice(v, n, "value")) {
-            (Ok(vr), Ok(v)) => inst.set_real(vr, v),
-            (Err(e), _) | (_, Err(e)) => inst.fail("fmi2SetReal", &e),
-        }
+    with_set::<M, _>(c, "fmi2SetReal", vr, n, v, |inst, vr, v| {
+        inst.set_real(vr, v)
     })
 }
 
@@ -437,13 +454,10 @@ pub unsafe fn set_integer<M: Model>(
     n: usize,
     v: *const fmi2Integer,
 ) -> fmi2Status {
-    with::<M>(c, "fmi2SetInteger", |inst| {
-        match (arg_slice(vr, n, "vr"), arg_slice(v, n, "value")) {
-            (Ok(vr), Ok(v)) => inst.set("fmi2SetInteger", Kind::Integer, vr, &|k| {
-                Value::Integer(v[k])
-            }),
-            (Err(e), _) | (_, Err(e)) => inst.fail("fmi2SetInteger", &e),
-        }
+    with_set::<M, _>(c, "fmi2SetInteger", vr, n, v, |inst, vr, v| {
+        inst.set("fmi2SetInteger", Kind::Integer, vr, &|k| {
+            Value::Integer(v[k])
+        })
     })
 }
 
@@ -453,13 +467,10 @@ pub unsafe fn set_boolean<M: Model>(
     n: usize,
     v: *const fmi2Boolean,
 ) -> fmi2Status {
-    with::<M>(c, "fmi2SetBoolean", |inst| {
-        match (arg_slice(vr, n, "vr"), arg_slice(v, n, "value")) {
-            (Ok(vr), Ok(v)) => inst.set("fmi2SetBoolean", Kind::Boolean, vr, &|k| {
-                Value::Boolean(v[k] != 0)
-            }),
-            (Err(e), _) | (_, Err(e)) => inst.fail("fmi2SetBoolean", &e),
-        }
+    with_set::<M, _>(c, "fmi2SetBoolean", vr, n, v, |inst, vr, v| {
+        inst.set("fmi2SetBoolean", Kind::Boolean, vr, &|k| {
+            Value::Boolean(v[k] != 0)
+        })
     })
 }
 
@@ -469,20 +480,17 @@ pub unsafe fn set_string<M: Model>(
     n: usize,
     v: *const fmi2String,
 ) -> fmi2Status {
-    with::<M>(c, "fmi2SetString", |inst| {
-        const F: &str = "fmi2SetString";
-        let (vr, ptrs) = match (arg_slice(vr, n, "vr"), arg_slice(v, n, "value")) {
-            (Ok(a), Ok(b)) => (a, b),
-            (Err(e), _) | (_, Err(e)) => return inst.fail(F, &e),
-        };
-        let mut texts = Vec::with_capacity(n);
+    with_set::<M, _>(c, "fmi2SetString", vr, n, v, |inst, vr, ptrs| {
+        let mut texts = Vec::with_capacity(ptrs.len());
         for &p in ptrs {
             match arg_str(p, "string value") {
                 Ok(s) => texts.push(s.to_string()),
-                Err(e) => return inst.fail(F, &e),
+                Err(e) => return inst.fail("fmi2SetString", &e),
             }
         }
-        inst.set(F, Kind::String, vr, &|k| Value::String(&texts[k]))
+        inst.set("fmi2SetString", Kind::String, vr, &|k| {
+            Value::String(&texts[k])
+        })
     })
 }
 
