@@ -79,7 +79,6 @@ fn thousand_instantiate_free_cycles_do_not_grow_memory() {
 /// allocated by the functions of the FMU interface" (FMI 2.0 §2.1.5), which includes FMU states
 /// the master did not free with fmi2FreeFMUstate.
 #[test]
-#[ignore = "layer gap (lead to decide): fmi2FreeInstance does not free FMU states the master did not free (the Reference FMUs do not either)"]
 fn free_instance_releases_outstanding_fmu_states() {
     let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     if std::env::var_os("FMI_UNDER_VALGRIND").is_some() {
@@ -91,7 +90,7 @@ fn free_instance_releases_outstanding_fmu_states() {
         }
         let heap0 = heap_in_use();
         let i = Inst::initialized(fmu, "outstanding states", &[]);
-        for _ in 0..100 {
+        for _ in 0..1000 {
             let (s, _leaked) = i.get_state();
             i.ok(s, "fmi2GetFMUstate");
         }
@@ -100,7 +99,7 @@ fn free_instance_releases_outstanding_fmu_states() {
         let (s, bytes) = i.serialize(st);
         i.ok(s, "fmi2SerializeFMUstate");
         i.ok(i.free_state(&mut st), "fmi2FreeFMUstate");
-        for _ in 0..100 {
+        for _ in 0..1000 {
             let (s, _leaked) = i.deserialize(&bytes);
             i.ok(s, "fmi2DeSerializeFMUstate");
         }
@@ -110,9 +109,11 @@ fn free_instance_releases_outstanding_fmu_states() {
             "{}: {left} B still allocated after fmi2FreeInstance",
             fmu.id
         );
+        // One state is 400 to 1300 bytes: 2000 leaked states would be ~1 MB; the allocator's
+        // caches account for a few KiB.
         assert!(
-            left < 4096,
-            "{}: {left} B of 200 FMU states outlive fmi2FreeInstance",
+            left < 64 * 1024,
+            "{}: {left} B of 2000 FMU states outlive fmi2FreeInstance",
             fmu.id
         );
     }
