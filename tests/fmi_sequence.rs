@@ -320,6 +320,11 @@ fn fmu_state_rewind_replays_bitwise(fmu: &'static Fmu) {
     j.ok(j.set_state(st), "fmi2SetFMUstate into another instance");
     let third = j.run(N1, N2, 1);
     assert_bitwise_equal(&first, &third, "replay in another instance");
+    // Only the instance that created a state frees it.
+    let mut alias = st;
+    let s = j.free_state(&mut alias);
+    j.expect(s, ERROR, "fmi2FreeFMUstate", &["another instance"]);
+    assert_eq!(alias, st);
     i.ok(i.free_state(&mut st), "fmi2FreeFMUstate");
     assert!(st.is_null(), "fmi2FreeFMUstate must set *FMUstate to NULL");
     // The last values are those of a continuous run (the rewind left no trace).
@@ -337,6 +342,18 @@ fn serialization_round_trip_continues_bitwise(fmu: &'static Fmu) {
     let (s, again) = a.serialize(st);
     a.ok(s, "fmi2SerializeFMUstate");
     assert_eq!(bytes, again, "serializing the same state twice");
+    // Pointer-free: an independent instance with the same history gives the same bytes.
+    let twin = Inst::initialized(fmu, "twin", &[]);
+    twin.run(0, N1, 2);
+    let (s, mut tst) = twin.get_state();
+    twin.ok(s, "fmi2GetFMUstate");
+    let (s, tbytes) = twin.serialize(tst);
+    twin.ok(s, "fmi2SerializeFMUstate");
+    twin.ok(twin.free_state(&mut tst), "fmi2FreeFMUstate");
+    assert_eq!(
+        bytes, tbytes,
+        "two instances with the same history serialize differently"
+    );
     a.ok(a.free_state(&mut st), "fmi2FreeFMUstate");
     a.free();
     // A fresh instance (state instantiated) takes the buffer and continues.
