@@ -230,6 +230,23 @@ fn unzip(fmu: &Path, dest: &Path) -> Result<(), String> {
     Ok(())
 }
 
+/// Remove `<pid>-*` directories and files of processes that no longer exist.
+fn remove_stale_unpacked(root: &Path) {
+    let Ok(entries) = std::fs::read_dir(root) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(pid) = name.split('-').next().and_then(|p| p.parse::<u32>().ok()) else {
+            continue;
+        };
+        if !Path::new(&format!("/proc/{pid}")).exists() {
+            let p = e.path();
+            let _ = std::fs::remove_dir_all(&p).or_else(|_| std::fs::remove_file(&p));
+        }
+    }
+}
+
 fn load(id: &'static str) -> Fmu {
     let path = fmu_dir().join(format!("{id}.fmu"));
     assert!(
@@ -273,8 +290,9 @@ fn load(id: &'static str) -> Fmu {
         }
         Api::load(h)
     };
-    // The library stays mapped; the unpacked files are no longer needed.
-    let _ = std::fs::remove_dir_all(&dir);
+    // The unpacked files stay while this process lives (debuggers read the symbols from them);
+    // the directories of earlier test processes that have ended are removed.
+    remove_stale_unpacked(dir.parent().unwrap());
     Fmu { id, md, api, xml }
 }
 
