@@ -105,6 +105,59 @@ fn both_fmus_in_parallel_threads() {
     }
 }
 
+/// An FMU state copied from one instance into another (directly or through serialization) makes
+/// the second a bitwise clone of the first: nothing outside the state (a previous trajectory,
+/// other parameters, pending recalculations) survives in the target.
+fn state_copy_makes_a_clone(fmu: &'static Fmu) {
+    let mut rng = common::rng::Rng::new(77);
+    let (p, v) = fmu.sensitive_parameter();
+    let a = Inst::initialized(fmu, "A", &[]);
+    let b = Inst::initialized(fmu, "B", &[(p, v)]);
+    let (mut ka, mut kb) = (0usize, 0usize);
+    for round in 0..20 {
+        // Diverge: different lengths, different drives.
+        let na = 1 + rng.below(40);
+        let nb = 1 + rng.below(40);
+        a.run(ka, na, 1);
+        b.run(kb, nb, 2);
+        ka += na;
+        kb += nb;
+        let (s, mut st) = a.get_state();
+        a.ok(s, "fmi2GetFMUstate");
+        if round % 2 == 0 {
+            b.ok(b.set_state(st), "fmi2SetFMUstate from another instance");
+        } else {
+            let (s, bytes) = a.serialize(st);
+            a.ok(s, "fmi2SerializeFMUstate");
+            let (s, mut bst) = b.deserialize(&bytes);
+            b.ok(s, "fmi2DeSerializeFMUstate");
+            b.ok(b.set_state(bst), "fmi2SetFMUstate");
+            b.ok(b.free_state(&mut bst), "fmi2FreeFMUstate");
+        }
+        a.ok(a.free_state(&mut st), "fmi2FreeFMUstate");
+        kb = ka;
+        let ra = a.run(ka, 30, 3);
+        let rb = b.run(kb, 30, 3);
+        assert_bitwise_equal(
+            &ra,
+            &rb,
+            &format!("{} round {round}: clone vs original", fmu.id),
+        );
+        ka += 30;
+        kb += 30;
+    }
+}
+
+#[test]
+fn controller_state_copy_makes_a_clone() {
+    state_copy_makes_a_clone(controller());
+}
+
+#[test]
+fn plant_state_copy_makes_a_clone() {
+    state_copy_makes_a_clone(plant());
+}
+
 // ---------------------------------------------------------------------------------------------
 // Cross-process restore: this test binary runs itself as a child process that deserializes the
 // state written by the parent and continues the run.
