@@ -121,7 +121,6 @@ fn state_copy_makes_a_clone(fmu: &'static Fmu) {
         a.run(ka, na, 1);
         b.run(kb, nb, 2);
         ka += na;
-        kb += nb;
         let (s, mut st) = a.get_state();
         a.ok(s, "fmi2GetFMUstate");
         if round % 2 == 0 {
