@@ -246,3 +246,67 @@ fn cross_process_restore() {
         );
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// A pointer to a small foreign object just before an unmapped page: the layer may read its header
+// (what identifies an instance or an FMU state) but nothing beyond the object. Run in a child
+// process, because a read past the object ends in SIGSEGV.
+
+/// The child half: passes a 64-byte zeroed object that ends at a PROT_NONE page as instance and
+/// as FMU state to every FMU.
+#[test]
+#[ignore = "started as a subprocess by small_foreign_objects_are_refused_without_overreading"]
+fn child_guard_page() {
+    if std::env::var_os("FMI_CHILD_GUARD").is_none() {
+        return;
+    }
+    unsafe {
+        let page = libc::sysconf(libc::_SC_PAGESIZE) as usize;
+        let base = libc::mmap(
+            std::ptr::null_mut(),
+            2 * page,
+            libc::PROT_READ | libc::PROT_WRITE,
+            libc::MAP_PRIVATE | libc::MAP_ANONYMOUS,
+            -1,
+            0,
+        );
+        assert_ne!(base, libc::MAP_FAILED);
+        assert_eq!(
+            libc::mprotect((base as *mut u8).add(page).cast(), page, libc::PROT_NONE),
+            0
+        );
+        let obj = (base as *mut u8).add(page - 64) as *mut std::ffi::c_void;
+        for fmu in both() {
+            let api = &fmu.api;
+            eprintln!("{}: foreign instance", fmu.id);
+            assert_eq!((api.do_step)(obj, 0.0, 1e-3, 1), ERROR);
+            assert_eq!((api.reset)(obj), ERROR);
+            (api.free_instance)(obj);
+            eprintln!("{}: foreign FMU state", fmu.id);
+            let i = Inst::initialized(fmu, "guard", &[]);
+            let s = i.set_state(obj);
+            i.expect(s, ERROR, "fmi2SetFMUstate", &[]);
+        }
+        libc::munmap(base, 2 * page);
+    }
+}
+
+#[test]
+fn small_foreign_objects_are_refused_without_overreading() {
+    let out = std::process::Command::new(std::env::current_exe().unwrap())
+        .args(["child_guard_page", "--exact", "--ignored", "--nocapture"])
+        .env("FMI_CHILD_GUARD", "1")
+        .output()
+        .expect("cannot start the child process");
+    let err = String::from_utf8_lossy(&out.stderr);
+    let last = err
+        .lines()
+        .filter(|l| l.contains(": foreign"))
+        .last()
+        .unwrap_or("");
+    assert!(
+        out.status.success(),
+        "child {} (last step: {last:?}): the layer read past a 64-byte foreign object",
+        out.status
+    );
+}
