@@ -301,8 +301,8 @@ fn small_foreign_objects_are_refused_without_overreading() {
     let err = String::from_utf8_lossy(&out.stderr);
     let last = err
         .lines()
-        .filter(|l| l.contains(": foreign"))
-        .last()
+        .rev()
+        .find(|l| l.contains(": foreign"))
         .unwrap_or("");
     assert!(
         out.status.success(),
