@@ -95,20 +95,33 @@ impl Sink for CLogger {
 
 const COMPONENT_TAG: u64 = 0x464d_4932_494e_5354; // "FMI2INST"
 
-/// What an `fmi2Component` points to.
+pub use crate::snapshot::model_id;
+use crate::snapshot::SNAPSHOT_TAG;
+
+/// What an `fmi2Component` points to. `repr(C)` so that the header `[tag, model id]` is the
+/// first two words.
+#[repr(C)]
 struct Component<M: Model> {
     tag: u64,
+    id: u64,
     inst: Instance<M>,
 }
 
+/// Does `p` start with the header `[tag, id]`? Reads two words and nothing else, so that a
+/// pointer to some other (small) object is refused without reading past it.
+unsafe fn has_header(p: *const c_void, tag: u64, id: u64) -> bool {
+    !p.is_null()
+        && (p as usize).is_multiple_of(std::mem::align_of::<u64>())
+        && std::ptr::read(p as *const [u64; 2]) == [tag, id]
+}
+
 /// Recover the instance behind `c`, or `None` for NULL or a pointer that is not a live instance
-/// of this model (checked by a tag, which catches most stale pointers).
-unsafe fn instance<'a, M: Model>(c: fmi2Component) -> Option<&'a mut Instance<M>> {
-    if c.is_null() || !(c as usize).is_multiple_of(std::mem::align_of::<Component<M>>()) {
+/// of this model (`ID`, see [`model_id`]; also catches most stale pointers).
+unsafe fn instance<'a, M: Model, const ID: u64>(c: fmi2Component) -> Option<&'a mut Instance<M>> {
+    if !has_header(c, COMPONENT_TAG, ID) {
         return None;
     }
-    let comp = &mut *(c as *mut Component<M>);
-    (comp.tag == COMPONENT_TAG).then_some(&mut comp.inst)
+    Some(&mut (*(c as *mut Component<M>)).inst)
 }
 
 fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
@@ -123,12 +136,12 @@ fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
 
 /// Run `f` on the instance behind `c`: NULL or foreign pointers give fmi2Error, a panic is caught,
 /// logged and turned into fmi2Error.
-unsafe fn with<M: Model>(
+unsafe fn with<M: Model, const ID: u64>(
     c: fmi2Component,
     func: &str,
     f: impl FnOnce(&mut Instance<M>) -> Status,
 ) -> fmi2Status {
-    let Some(inst) = instance::<M>(c) else {
+    let Some(inst) = instance::<M, ID>(c) else {
         return ERROR;
     };
     let inst_ptr: *mut Instance<M> = inst;
@@ -188,7 +201,7 @@ pub fn get_version() -> *const c_char {
 }
 
 #[allow(clippy::too_many_arguments)]
-pub unsafe fn instantiate<M: Model>(
+pub unsafe fn instantiate<M: Model, const ID: u64>(
     guid_compiled: &'static str,
     instance_name: fmi2String,
     fmu_type: fmi2Type,
@@ -260,6 +273,7 @@ pub unsafe fn instantiate<M: Model>(
         let inst = Instance::<M>::new(&name, guid_compiled, logging_on != 0, Box::new(log));
         let comp = Box::new(Component {
             tag: COMPONENT_TAG,
+            id: model_id(guid_compiled),
             inst,
         });
         Box::into_raw(comp) as fmi2Component
@@ -267,8 +281,8 @@ pub unsafe fn instantiate<M: Model>(
     r.unwrap_or(std::ptr::null_mut())
 }
 
-pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
-    if instance::<M>(c).is_none() {
+pub unsafe fn free_instance<M: Model, const ID: u64>(c: fmi2Component) {
+    if instance::<M, ID>(c).is_none() {
         return;
     }
     let _ = catch_unwind(AssertUnwindSafe(|| {
@@ -279,13 +293,13 @@ pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
     }));
 }
 
-pub unsafe fn set_debug_logging<M: Model>(
+pub unsafe fn set_debug_logging<M: Model, const ID: u64>(
     c: fmi2Component,
     on: fmi2Boolean,
     n: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
-    with::<M>(c, "fmi2SetDebugLogging", |inst| {
+    with::<M, ID>(c, "fmi2SetDebugLogging", |inst| {
         const F: &str = "fmi2SetDebugLogging";
         let cats = match arg_slice(categories, n, "categories") {
             Ok(c) => c,
@@ -302,7 +316,7 @@ pub unsafe fn set_debug_logging<M: Model>(
     })
 }
 
-pub unsafe fn setup_experiment<M: Model>(
+pub unsafe fn setup_experiment<M: Model, const ID: u64>(
     c: fmi2Component,
     tol_defined: fmi2Boolean,
     tol: fmi2Real,
@@ -310,7 +324,7 @@ pub unsafe fn setup_experiment<M: Model>(
     stop_defined: fmi2Boolean,
     stop: fmi2Real,
 ) -> fmi2Status {
-    with::<M>(c, "fmi2SetupExperiment", |inst| {
+    with::<M, ID>(c, "fmi2SetupExperiment", |inst| {
         inst.setup_experiment(
             (tol_defined != 0).then_some(tol),
             start,
@@ -319,28 +333,28 @@ pub unsafe fn setup_experiment<M: Model>(
     })
 }
 
-pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    with::<M>(c, "fmi2EnterInitializationMode", |i| {
+pub unsafe fn enter_initialization_mode<M: Model, const ID: u64>(c: fmi2Component) -> fmi2Status {
+    with::<M, ID>(c, "fmi2EnterInitializationMode", |i| {
         i.enter_initialization_mode()
     })
 }
 
-pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    with::<M>(c, "fmi2ExitInitializationMode", |i| {
+pub unsafe fn exit_initialization_mode<M: Model, const ID: u64>(c: fmi2Component) -> fmi2Status {
+    with::<M, ID>(c, "fmi2ExitInitializationMode", |i| {
         i.exit_initialization_mode()
     })
 }
 
-pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
-    with::<M>(c, "fmi2Terminate", |i| i.terminate())
+pub unsafe fn terminate<M: Model, const ID: u64>(c: fmi2Component) -> fmi2Status {
+    with::<M, ID>(c, "fmi2Terminate", |i| i.terminate())
 }
 
-pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
-    with::<M>(c, "fmi2Reset", |i| i.reset())
+pub unsafe fn reset<M: Model, const ID: u64>(c: fmi2Component) -> fmi2Status {
+    with::<M, ID>(c, "fmi2Reset", |i| i.reset())
 }
 
 /// [`with`] for a Get call: check both array arguments, then run `f` on them.
-unsafe fn with_get<M: Model, T>(
+unsafe fn with_get<M: Model, const ID: u64, T>(
     c: fmi2Component,
     func: &'static str,
     vr: *const fmi2ValueReference,
@@ -348,7 +362,7 @@ unsafe fn with_get<M: Model, T>(
     v: *mut T,
     f: impl FnOnce(&mut Instance<M>, &[u32], &mut [T]) -> Status,
 ) -> fmi2Status {
-    with::<M>(c, func, |inst| {
+    with::<M, ID>(c, func, |inst| {
         match (arg_slice(vr, n, "vr"), arg_slice_mut(v, n, "value")) {
             (Ok(vr), Ok(v)) => f(inst, vr, v),
             (Err(e), _) | (_, Err(e)) => inst.fail(func, &e),
@@ -357,7 +371,7 @@ unsafe fn with_get<M: Model, T>(
 }
 
 /// [`with`] for a Set call: check both array arguments, then run `f` on them.
-unsafe fn with_set<M: Model, T>(
+unsafe fn with_set<M: Model, const ID: u64, T>(
     c: fmi2Component,
     func: &'static str,
     vr: *const fmi2ValueReference,
@@ -365,7 +379,7 @@ unsafe fn with_set<M: Model, T>(
     v: *const T,
     f: impl FnOnce(&mut Instance<M>, &[u32], &[T]) -> Status,
 ) -> fmi2Status {
-    with::<M>(c, func, |inst| {
+    with::<M, ID>(c, func, |inst| {
         match (arg_slice(vr, n, "vr"), arg_slice(v, n, "value")) {
             (Ok(vr), Ok(v)) => f(inst, vr, v),
             (Err(e), _) | (_, Err(e)) => inst.fail(func, &e),
@@ -373,24 +387,24 @@ unsafe fn with_set<M: Model, T>(
     })
 }
 
-pub unsafe fn get_real<M: Model>(
+pub unsafe fn get_real<M: Model, const ID: u64>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     n: usize,
     v: *mut fmi2Real,
 ) -> fmi2Status {
-    with_get::<M, _>(c, "fmi2GetReal", vr, n, v, |inst, vr, v| {
+    with_get::<M, ID, _>(c, "fmi2GetReal", vr, n, v, |inst, vr, v| {
         inst.get_real(vr, v)
     })
 }
 
-pub unsafe fn get_integer<M: Model>(
+pub unsafe fn get_integer<M: Model, const ID: u64>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     n: usize,
     v: *mut fmi2Integer,
 ) -> fmi2Status {
-    with_get::<M, _>(c, "fmi2GetInteger", vr, n, v, |inst, vr, v| {
+    with_get::<M, ID, _>(c, "fmi2GetInteger", vr, n, v, |inst, vr, v| {
         inst.get("fmi2GetInteger", Kind::Integer, vr, &mut |k, g| {
             if let Got::Integer(x) = g {
                 v[k] = x;
@@ -399,13 +413,13 @@ pub unsafe fn get_integer<M: Model>(
     })
 }
 
-pub unsafe fn get_boolean<M: Model>(
+pub unsafe fn get_boolean<M: Model, const ID: u64>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     n: usize,
     v: *mut fmi2Boolean,
 ) -> fmi2Status {
-    with_get::<M, _>(c, "fmi2GetBoolean", vr, n, v, |inst, vr, v| {
+    with_get::<M, ID, _>(c, "fmi2GetBoolean", vr, n, v, |inst, vr, v| {
         inst.get("fmi2GetBoolean", Kind::Boolean, vr, &mut |k, g| {
             if let Got::Boolean(x) = g {
                 v[k] = if x { fmi2True } else { fmi2False };
@@ -414,13 +428,13 @@ pub unsafe fn get_boolean<M: Model>(
     })
 }
 
-pub unsafe fn get_string<M: Model>(
+pub unsafe fn get_string<M: Model, const ID: u64>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     n: usize,
     v: *mut fmi2String,
 ) -> fmi2Status {
-    with_get::<M, _>(c, "fmi2GetString", vr, n, v, |inst, vr, v| {
+    with_get::<M, ID, _>(c, "fmi2GetString", vr, n, v, |inst, vr, v| {
         let mut texts = vec![CString::default(); vr.len()];
         let s = inst.get("fmi2GetString", Kind::String, vr, &mut |k, g| {
             if let Got::String(x) = g {
@@ -437,50 +451,50 @@ pub unsafe fn get_string<M: Model>(
     })
 }
 
-pub unsafe fn set_real<M: Model>(
+pub unsafe fn set_real<M: Model, const ID: u64>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     n: usize,
     v: *const fmi2Real,
 ) -> fmi2Status {
-    with_set::<M, _>(c, "fmi2SetReal", vr, n, v, |inst, vr, v| {
+    with_set::<M, ID, _>(c, "fmi2SetReal", vr, n, v, |inst, vr, v| {
         inst.set_real(vr, v)
     })
 }
 
-pub unsafe fn set_integer<M: Model>(
+pub unsafe fn set_integer<M: Model, const ID: u64>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     n: usize,
     v: *const fmi2Integer,
 ) -> fmi2Status {
-    with_set::<M, _>(c, "fmi2SetInteger", vr, n, v, |inst, vr, v| {
+    with_set::<M, ID, _>(c, "fmi2SetInteger", vr, n, v, |inst, vr, v| {
         inst.set("fmi2SetInteger", Kind::Integer, vr, &|k| {
             Value::Integer(v[k])
         })
     })
 }
 
-pub unsafe fn set_boolean<M: Model>(
+pub unsafe fn set_boolean<M: Model, const ID: u64>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     n: usize,
     v: *const fmi2Boolean,
 ) -> fmi2Status {
-    with_set::<M, _>(c, "fmi2SetBoolean", vr, n, v, |inst, vr, v| {
+    with_set::<M, ID, _>(c, "fmi2SetBoolean", vr, n, v, |inst, vr, v| {
         inst.set("fmi2SetBoolean", Kind::Boolean, vr, &|k| {
             Value::Boolean(v[k] != 0)
         })
     })
 }
 
-pub unsafe fn set_string<M: Model>(
+pub unsafe fn set_string<M: Model, const ID: u64>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     n: usize,
     v: *const fmi2String,
 ) -> fmi2Status {
-    with_set::<M, _>(c, "fmi2SetString", vr, n, v, |inst, vr, ptrs| {
+    with_set::<M, ID, _>(c, "fmi2SetString", vr, n, v, |inst, vr, ptrs| {
         let mut texts = Vec::with_capacity(ptrs.len());
         for &p in ptrs {
             match arg_str(p, "string value") {
@@ -503,18 +517,14 @@ fn owns<M: Model>(inst: &Instance<M>, s: fmi2FMUstate) -> bool {
 
 /// A state of this instance, or (for fmi2SetFMUstate and serialization only) a live state of
 /// another instance of the same model, recognised by its tag and GUID.
-unsafe fn snapshot_ref<'a, M: Model>(
+unsafe fn snapshot_ref<'a, M: Model, const ID: u64>(
     inst: &Instance<M>,
     s: fmi2FMUstate,
 ) -> Option<&'a mut Snapshot<M>> {
-    if owns(inst, s) {
+    if owns(inst, s) || has_header(s, SNAPSHOT_TAG, ID) {
         return Some(&mut *(s as *mut Snapshot<M>));
     }
-    if s.is_null() || !(s as usize).is_multiple_of(std::mem::align_of::<Snapshot<M>>()) {
-        return None;
-    }
-    let snap = &mut *(s as *mut Snapshot<M>);
-    snap.belongs_to(inst.guid()).then_some(snap)
+    None
 }
 
 /// Store `snap` in `*state`: overwrite a state of this instance, or allocate and register a new
@@ -548,8 +558,11 @@ unsafe fn free_owned_states<M: Model>(inst: &mut Instance<M>) {
     }
 }
 
-pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    with::<M>(c, "fmi2GetFMUstate", |inst| {
+pub unsafe fn get_fmu_state<M: Model, const ID: u64>(
+    c: fmi2Component,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    with::<M, ID>(c, "fmi2GetFMUstate", |inst| {
         const F: &str = "fmi2GetFMUstate";
         if state.is_null() {
             return inst.fail(F, "FMUstate is NULL");
@@ -562,12 +575,15 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
     })
 }
 
-pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
-    with::<M>(c, "fmi2SetFMUstate", |inst| {
+pub unsafe fn set_fmu_state<M: Model, const ID: u64>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+) -> fmi2Status {
+    with::<M, ID>(c, "fmi2SetFMUstate", |inst| {
         if let Err(s) = inst.check(Func::SetFmuState, "fmi2SetFMUstate") {
             return s;
         }
-        match snapshot_ref::<M>(inst, state) {
+        match snapshot_ref::<M, ID>(inst, state) {
             Some(snap) => inst.set_state(snap),
             None => inst.fail(
                 "fmi2SetFMUstate",
@@ -577,8 +593,11 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> 
     })
 }
 
-pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    with::<M>(c, "fmi2FreeFMUstate", |inst| {
+pub unsafe fn free_fmu_state<M: Model, const ID: u64>(
+    c: fmi2Component,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    with::<M, ID>(c, "fmi2FreeFMUstate", |inst| {
         const F: &str = "fmi2FreeFMUstate";
         if let Err(s) = inst.check(Func::FreeFmuState, F) {
             return s;
@@ -597,7 +616,7 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
             drop(snap);
             *state = std::ptr::null_mut();
             Status::Ok
-        } else if snapshot_ref::<M>(inst, *state).is_some() {
+        } else if snapshot_ref::<M, ID>(inst, *state).is_some() {
             inst.fail(
                 F,
                 "*FMUstate was created by another instance; free it through that instance",
@@ -608,17 +627,17 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
     })
 }
 
-pub unsafe fn serialized_fmu_state_size<M: Model>(
+pub unsafe fn serialized_fmu_state_size<M: Model, const ID: u64>(
     c: fmi2Component,
     state: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
-    with::<M>(c, "fmi2SerializedFMUstateSize", |inst| {
+    with::<M, ID>(c, "fmi2SerializedFMUstateSize", |inst| {
         const F: &str = "fmi2SerializedFMUstateSize";
         if size.is_null() {
             return inst.fail(F, "size is NULL");
         }
-        let Some(snap) = snapshot_ref::<M>(inst, state) else {
+        let Some(snap) = snapshot_ref::<M, ID>(inst, state) else {
             return inst.fail(F, "FMUstate is NULL or not a state of this model");
         };
         match inst.serialize(snap) {
@@ -631,15 +650,15 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     })
 }
 
-pub unsafe fn serialize_fmu_state<M: Model>(
+pub unsafe fn serialize_fmu_state<M: Model, const ID: u64>(
     c: fmi2Component,
     state: fmi2FMUstate,
     buf: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
-    with::<M>(c, "fmi2SerializeFMUstate", |inst| {
+    with::<M, ID>(c, "fmi2SerializeFMUstate", |inst| {
         const F: &str = "fmi2SerializeFMUstate";
-        let Some(snap) = snapshot_ref::<M>(inst, state) else {
+        let Some(snap) = snapshot_ref::<M, ID>(inst, state) else {
             return inst.fail(F, "FMUstate is NULL or not a state of this model");
         };
         let bytes = match inst.serialize(snap) {
@@ -663,13 +682,13 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     })
 }
 
-pub unsafe fn deserialize_fmu_state<M: Model>(
+pub unsafe fn deserialize_fmu_state<M: Model, const ID: u64>(
     c: fmi2Component,
     buf: *const fmi2Byte,
     size: usize,
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    with::<M>(c, "fmi2DeSerializeFMUstate", |inst| {
+    with::<M, ID>(c, "fmi2DeSerializeFMUstate", |inst| {
         const F: &str = "fmi2DeSerializeFMUstate";
         if state.is_null() {
             return inst.fail(F, "FMUstate is NULL");
@@ -691,13 +710,13 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 
 /// Capabilities this layer does not provide (the model description says so): the call is
 /// checked for the state, then refused with fmi2Error and a message.
-pub unsafe fn unsupported<M: Model>(
+pub unsafe fn unsupported<M: Model, const ID: u64>(
     c: fmi2Component,
     func: Func,
     name: &str,
     why: &str,
 ) -> fmi2Status {
-    with::<M>(c, name, |inst| {
+    with::<M, ID>(c, name, |inst| {
         if let Err(s) = inst.check(func, name) {
             return s;
         }
@@ -705,17 +724,17 @@ pub unsafe fn unsupported<M: Model>(
     })
 }
 
-pub unsafe fn do_step<M: Model>(
+pub unsafe fn do_step<M: Model, const ID: u64>(
     c: fmi2Component,
     t: fmi2Real,
     h: fmi2Real,
     _no_prior: fmi2Boolean,
 ) -> fmi2Status {
-    with::<M>(c, "fmi2DoStep", |inst| inst.do_step(t, h))
+    with::<M, ID>(c, "fmi2DoStep", |inst| inst.do_step(t, h))
 }
 
-pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
-    with::<M>(c, "fmi2CancelStep", |inst| {
+pub unsafe fn cancel_step<M: Model, const ID: u64>(c: fmi2Component) -> fmi2Status {
+    with::<M, ID>(c, "fmi2CancelStep", |inst| {
         let state = inst.state().name();
         inst.fail(
             "fmi2CancelStep",
@@ -726,12 +745,12 @@ pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
     })
 }
 
-unsafe fn status_query<M: Model>(
+unsafe fn status_query<M: Model, const ID: u64>(
     c: fmi2Component,
     name: &str,
     f: impl FnOnce(&mut Instance<M>) -> Status,
 ) -> fmi2Status {
-    with::<M>(c, name, |inst| {
+    with::<M, ID>(c, name, |inst| {
         if let Err(s) = inst.check(Func::GetStatus, name) {
             return s;
         }
@@ -739,12 +758,12 @@ unsafe fn status_query<M: Model>(
     })
 }
 
-pub unsafe fn get_status<M: Model>(
+pub unsafe fn get_status<M: Model, const ID: u64>(
     c: fmi2Component,
     kind: fmi2StatusKind,
     value: *mut fmi2Status,
 ) -> fmi2Status {
-    status_query::<M>(c, "fmi2GetStatus", |inst| {
+    status_query::<M, ID>(c, "fmi2GetStatus", |inst| {
         if value.is_null() {
             return inst.fail("fmi2GetStatus", "value is NULL");
         }
@@ -756,12 +775,12 @@ pub unsafe fn get_status<M: Model>(
     })
 }
 
-pub unsafe fn get_real_status<M: Model>(
+pub unsafe fn get_real_status<M: Model, const ID: u64>(
     c: fmi2Component,
     kind: fmi2StatusKind,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    status_query::<M>(c, "fmi2GetRealStatus", |inst| {
+    status_query::<M, ID>(c, "fmi2GetRealStatus", |inst| {
         if value.is_null() {
             return inst.fail("fmi2GetRealStatus", "value is NULL");
         }
@@ -777,12 +796,12 @@ pub unsafe fn get_real_status<M: Model>(
     })
 }
 
-pub unsafe fn get_integer_status<M: Model>(
+pub unsafe fn get_integer_status<M: Model, const ID: u64>(
     c: fmi2Component,
     kind: fmi2StatusKind,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
-    status_query::<M>(c, "fmi2GetIntegerStatus", |inst| {
+    status_query::<M, ID>(c, "fmi2GetIntegerStatus", |inst| {
         if value.is_null() {
             return inst.fail("fmi2GetIntegerStatus", "value is NULL");
         }
@@ -793,12 +812,12 @@ pub unsafe fn get_integer_status<M: Model>(
     })
 }
 
-pub unsafe fn get_boolean_status<M: Model>(
+pub unsafe fn get_boolean_status<M: Model, const ID: u64>(
     c: fmi2Component,
     kind: fmi2StatusKind,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    status_query::<M>(c, "fmi2GetBooleanStatus", |inst| {
+    status_query::<M, ID>(c, "fmi2GetBooleanStatus", |inst| {
         if value.is_null() {
             return inst.fail("fmi2GetBooleanStatus", "value is NULL");
         }
@@ -815,12 +834,12 @@ pub unsafe fn get_boolean_status<M: Model>(
     })
 }
 
-pub unsafe fn get_string_status<M: Model>(
+pub unsafe fn get_string_status<M: Model, const ID: u64>(
     c: fmi2Component,
     kind: fmi2StatusKind,
     value: *mut fmi2String,
 ) -> fmi2Status {
-    status_query::<M>(c, "fmi2GetStringStatus", |inst| {
+    status_query::<M, ID>(c, "fmi2GetStringStatus", |inst| {
         if value.is_null() {
             return inst.fail("fmi2GetStringStatus", "value is NULL");
         }
@@ -845,6 +864,7 @@ const _: (fmi2Status, fmi2Status, fmi2StatusKind, fmi2Type) = (
 macro_rules! export_fmu {
     ($model:ty, $guid:expr) => {
         const _FMI_GUID: &str = $guid;
+        const _FMI_ID: u64 = $crate::abi::model_id(_FMI_GUID);
         use $crate::abi as _fmi_abi;
         use $crate::abi::*;
 
@@ -863,7 +883,7 @@ macro_rules! export_fmu {
             n: usize,
             cats: *const fmi2String,
         ) -> fmi2Status {
-            _fmi_abi::set_debug_logging::<$model>(c, on, n, cats)
+            _fmi_abi::set_debug_logging::<$model, _FMI_ID>(c, on, n, cats)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2Instantiate(
@@ -875,13 +895,13 @@ macro_rules! export_fmu {
             visible: fmi2Boolean,
             logging_on: fmi2Boolean,
         ) -> fmi2Component {
-            _fmi_abi::instantiate::<$model>(
+            _fmi_abi::instantiate::<$model, _FMI_ID>(
                 _FMI_GUID, name, ty, guid, resources, functions, visible, logging_on,
             )
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
-            _fmi_abi::free_instance::<$model>(c)
+            _fmi_abi::free_instance::<$model, _FMI_ID>(c)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetupExperiment(
@@ -892,23 +912,30 @@ macro_rules! export_fmu {
             stop_defined: fmi2Boolean,
             stop: fmi2Real,
         ) -> fmi2Status {
-            _fmi_abi::setup_experiment::<$model>(c, tol_defined, tol, start, stop_defined, stop)
+            _fmi_abi::setup_experiment::<$model, _FMI_ID>(
+                c,
+                tol_defined,
+                tol,
+                start,
+                stop_defined,
+                stop,
+            )
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
-            _fmi_abi::enter_initialization_mode::<$model>(c)
+            _fmi_abi::enter_initialization_mode::<$model, _FMI_ID>(c)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-            _fmi_abi::exit_initialization_mode::<$model>(c)
+            _fmi_abi::exit_initialization_mode::<$model, _FMI_ID>(c)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
-            _fmi_abi::terminate::<$model>(c)
+            _fmi_abi::terminate::<$model, _FMI_ID>(c)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
-            _fmi_abi::reset::<$model>(c)
+            _fmi_abi::reset::<$model, _FMI_ID>(c)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetReal(
@@ -917,7 +944,7 @@ macro_rules! export_fmu {
             n: usize,
             v: *mut fmi2Real,
         ) -> fmi2Status {
-            _fmi_abi::get_real::<$model>(c, vr, n, v)
+            _fmi_abi::get_real::<$model, _FMI_ID>(c, vr, n, v)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetInteger(
@@ -926,7 +953,7 @@ macro_rules! export_fmu {
             n: usize,
             v: *mut fmi2Integer,
         ) -> fmi2Status {
-            _fmi_abi::get_integer::<$model>(c, vr, n, v)
+            _fmi_abi::get_integer::<$model, _FMI_ID>(c, vr, n, v)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetBoolean(
@@ -935,7 +962,7 @@ macro_rules! export_fmu {
             n: usize,
             v: *mut fmi2Boolean,
         ) -> fmi2Status {
-            _fmi_abi::get_boolean::<$model>(c, vr, n, v)
+            _fmi_abi::get_boolean::<$model, _FMI_ID>(c, vr, n, v)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetString(
@@ -944,7 +971,7 @@ macro_rules! export_fmu {
             n: usize,
             v: *mut fmi2String,
         ) -> fmi2Status {
-            _fmi_abi::get_string::<$model>(c, vr, n, v)
+            _fmi_abi::get_string::<$model, _FMI_ID>(c, vr, n, v)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetReal(
@@ -953,7 +980,7 @@ macro_rules! export_fmu {
             n: usize,
             v: *const fmi2Real,
         ) -> fmi2Status {
-            _fmi_abi::set_real::<$model>(c, vr, n, v)
+            _fmi_abi::set_real::<$model, _FMI_ID>(c, vr, n, v)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetInteger(
@@ -962,7 +989,7 @@ macro_rules! export_fmu {
             n: usize,
             v: *const fmi2Integer,
         ) -> fmi2Status {
-            _fmi_abi::set_integer::<$model>(c, vr, n, v)
+            _fmi_abi::set_integer::<$model, _FMI_ID>(c, vr, n, v)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetBoolean(
@@ -971,7 +998,7 @@ macro_rules! export_fmu {
             n: usize,
             v: *const fmi2Boolean,
         ) -> fmi2Status {
-            _fmi_abi::set_boolean::<$model>(c, vr, n, v)
+            _fmi_abi::set_boolean::<$model, _FMI_ID>(c, vr, n, v)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetString(
@@ -980,25 +1007,25 @@ macro_rules! export_fmu {
             n: usize,
             v: *const fmi2String,
         ) -> fmi2Status {
-            _fmi_abi::set_string::<$model>(c, vr, n, v)
+            _fmi_abi::set_string::<$model, _FMI_ID>(c, vr, n, v)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetFMUstate(
             c: fmi2Component,
             s: *mut fmi2FMUstate,
         ) -> fmi2Status {
-            _fmi_abi::get_fmu_state::<$model>(c, s)
+            _fmi_abi::get_fmu_state::<$model, _FMI_ID>(c, s)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status {
-            _fmi_abi::set_fmu_state::<$model>(c, s)
+            _fmi_abi::set_fmu_state::<$model, _FMI_ID>(c, s)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2FreeFMUstate(
             c: fmi2Component,
             s: *mut fmi2FMUstate,
         ) -> fmi2Status {
-            _fmi_abi::free_fmu_state::<$model>(c, s)
+            _fmi_abi::free_fmu_state::<$model, _FMI_ID>(c, s)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
@@ -1006,7 +1033,7 @@ macro_rules! export_fmu {
             s: fmi2FMUstate,
             size: *mut usize,
         ) -> fmi2Status {
-            _fmi_abi::serialized_fmu_state_size::<$model>(c, s, size)
+            _fmi_abi::serialized_fmu_state_size::<$model, _FMI_ID>(c, s, size)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SerializeFMUstate(
@@ -1015,7 +1042,7 @@ macro_rules! export_fmu {
             buf: *mut fmi2Byte,
             size: usize,
         ) -> fmi2Status {
-            _fmi_abi::serialize_fmu_state::<$model>(c, s, buf, size)
+            _fmi_abi::serialize_fmu_state::<$model, _FMI_ID>(c, s, buf, size)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
@@ -1024,7 +1051,7 @@ macro_rules! export_fmu {
             size: usize,
             s: *mut fmi2FMUstate,
         ) -> fmi2Status {
-            _fmi_abi::deserialize_fmu_state::<$model>(c, buf, size, s)
+            _fmi_abi::deserialize_fmu_state::<$model, _FMI_ID>(c, buf, size, s)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
@@ -1036,7 +1063,7 @@ macro_rules! export_fmu {
             _dk: *const fmi2Real,
             _du: *mut fmi2Real,
         ) -> fmi2Status {
-            _fmi_abi::unsupported::<$model>(
+            _fmi_abi::unsupported::<$model, _FMI_ID>(
                 c,
                 $crate::state::Func::GetDirectionalDerivative,
                 "fmi2GetDirectionalDerivative",
@@ -1051,7 +1078,7 @@ macro_rules! export_fmu {
             _order: *const fmi2Integer,
             _v: *const fmi2Real,
         ) -> fmi2Status {
-            _fmi_abi::unsupported::<$model>(
+            _fmi_abi::unsupported::<$model, _FMI_ID>(
                 c,
                 $crate::state::Func::SetRealInputDerivatives,
                 "fmi2SetRealInputDerivatives",
@@ -1066,7 +1093,7 @@ macro_rules! export_fmu {
             _order: *const fmi2Integer,
             _v: *mut fmi2Real,
         ) -> fmi2Status {
-            _fmi_abi::unsupported::<$model>(
+            _fmi_abi::unsupported::<$model, _FMI_ID>(
                 c,
                 $crate::state::Func::GetRealOutputDerivatives,
                 "fmi2GetRealOutputDerivatives",
@@ -1080,11 +1107,11 @@ macro_rules! export_fmu {
             h: fmi2Real,
             no_prior: fmi2Boolean,
         ) -> fmi2Status {
-            _fmi_abi::do_step::<$model>(c, t, h, no_prior)
+            _fmi_abi::do_step::<$model, _FMI_ID>(c, t, h, no_prior)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
-            _fmi_abi::cancel_step::<$model>(c)
+            _fmi_abi::cancel_step::<$model, _FMI_ID>(c)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetStatus(
@@ -1092,7 +1119,7 @@ macro_rules! export_fmu {
             k: fmi2StatusKind,
             v: *mut fmi2Status,
         ) -> fmi2Status {
-            _fmi_abi::get_status::<$model>(c, k, v)
+            _fmi_abi::get_status::<$model, _FMI_ID>(c, k, v)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetRealStatus(
@@ -1100,7 +1127,7 @@ macro_rules! export_fmu {
             k: fmi2StatusKind,
             v: *mut fmi2Real,
         ) -> fmi2Status {
-            _fmi_abi::get_real_status::<$model>(c, k, v)
+            _fmi_abi::get_real_status::<$model, _FMI_ID>(c, k, v)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetIntegerStatus(
@@ -1108,7 +1135,7 @@ macro_rules! export_fmu {
             k: fmi2StatusKind,
             v: *mut fmi2Integer,
         ) -> fmi2Status {
-            _fmi_abi::get_integer_status::<$model>(c, k, v)
+            _fmi_abi::get_integer_status::<$model, _FMI_ID>(c, k, v)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetBooleanStatus(
@@ -1116,7 +1143,7 @@ macro_rules! export_fmu {
             k: fmi2StatusKind,
             v: *mut fmi2Boolean,
         ) -> fmi2Status {
-            _fmi_abi::get_boolean_status::<$model>(c, k, v)
+            _fmi_abi::get_boolean_status::<$model, _FMI_ID>(c, k, v)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetStringStatus(
@@ -1124,7 +1151,7 @@ macro_rules! export_fmu {
             k: fmi2StatusKind,
             v: *mut fmi2String,
         ) -> fmi2Status {
-            _fmi_abi::get_string_status::<$model>(c, k, v)
+            _fmi_abi::get_string_status::<$model, _FMI_ID>(c, k, v)
         }
     };
 }

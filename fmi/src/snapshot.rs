@@ -15,11 +15,29 @@ use sha2::{Digest, Sha256};
 const MAGIC: &[u8; 8] = b"KFMUSTAT";
 /// Bump when the layout of `Core` or of a model's state changes incompatibly.
 pub const FORMAT_VERSION: u32 = 1;
-const TAG: u64 = 0x4b46_4d55_5354_4154; // "KFMUSTAT"
+/// First word of every live [`Snapshot`].
+pub const SNAPSHOT_TAG: u64 = 0x4b46_4d55_5354_4154; // "KFMUSTAT"
 
-/// An in-process FMU state (what an `fmi2FMUstate` pointer points to).
+/// FNV-1a hash of a GUID: the model id in the headers of components and snapshots, so that a
+/// pointer can be recognised by reading two words, whatever object it points to.
+pub const fn model_id(guid: &str) -> u64 {
+    let b = guid.as_bytes();
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut i = 0;
+    while i < b.len() {
+        h ^= b[i] as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        i += 1;
+    }
+    h
+}
+
+/// An in-process FMU state (what an `fmi2FMUstate` pointer points to). `repr(C)` so that the
+/// header `[tag, model id]` is the first two words.
+#[repr(C)]
 pub struct Snapshot<M> {
     tag: u64,
+    id: u64,
     guid: &'static str,
     pub(crate) core: Core<M>,
 }
@@ -27,7 +45,8 @@ pub struct Snapshot<M> {
 impl<M: Model> Snapshot<M> {
     pub(crate) fn new(guid: &'static str, core: Core<M>) -> Self {
         Snapshot {
-            tag: TAG,
+            tag: SNAPSHOT_TAG,
+            id: model_id(guid),
             guid,
             core,
         }
@@ -35,7 +54,7 @@ impl<M: Model> Snapshot<M> {
 
     /// Was this snapshot made by an instance of the model with `guid`?
     pub fn belongs_to(&self, guid: &str) -> bool {
-        self.tag == TAG && self.guid == guid
+        self.tag == SNAPSHOT_TAG && self.guid == guid
     }
 
     /// Mark as freed, so that a dangling use is detected as long as the memory is not reused.
