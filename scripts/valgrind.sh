@@ -3,11 +3,13 @@
 # valgrind memcheck: every invalid read/write, use of uninitialised memory, bad free or
 # definitely lost block is an error, and the script fails if there is any.
 #
-#   bash scripts/valgrind.sh            # all FMI test binaries, full property tests (~1.5 min)
+#   bash scripts/valgrind.sh            # all FMI test binaries, full property tests (~2 min)
 #   FMI_FUZZ_SCALE=0.1 bash scripts/valgrind.sh fmi_fuzz   # one binary, 1/10 of the cases
 #
-# The test binaries are built in release mode with debug info (profile.release has debug = 1);
-# the FMUs are the ones in target/fmu (built by scripts/build_fmus.sh, also release + debug info).
+# The test binaries are built in release mode with line-table debug info, in a target directory
+# of their own (target/valgrind/build, or $VALGRIND_TARGET_DIR) so that the normal release build
+# (no debug info, reproducible FMU bytes) is not disturbed. The FMUs are the packaged ones in
+# target/fmu (scripts/build_fmus.sh), exactly what ships.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -31,7 +33,9 @@ export FMI_UNDER_VALGRIND=1
 
 args=()
 for t in "${tests[@]}"; do args+=(--test "$t"); done
-build_log=$(cargo test --release --no-run "${args[@]}" 2>&1) || {
+build_log=$(CARGO_TARGET_DIR="${VALGRIND_TARGET_DIR:-target/valgrind/build}" \
+    CARGO_PROFILE_RELEASE_DEBUG=line-tables-only \
+    cargo test --release --no-run "${args[@]}" 2>&1) || {
     echo "$build_log" >&2
     exit 1
 }
