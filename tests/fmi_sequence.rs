@@ -1065,13 +1065,8 @@ fn whitespace_instance_name_is_refused(fmu: &'static Fmu) {
 /// The other FMU's instance or FMU state (both FMUs are built on the same layer and may be
 /// loaded in one process) must not be taken for one of this FMU.
 ///
-/// Passes natively, but `scripts/valgrind.sh` reports 8 invalid reads of size 8 here (plant
-/// side): `instance::<M>` (fmi/src/abi.rs) and `snapshot_ref::<M>` read the tag of a
-/// `Component<M>`/`Snapshot<M>` before knowing the pointer is one; neither struct is
-/// `#[repr(C)]`, so the tag sits after the model-sized payload and, for the smaller controller
-/// objects, the read is out of bounds. COMPONENT_TAG is also the same for every model. Layer
-/// fix: `#[repr(C)]` with a header (tag + a per-model id such as the GUID) first, and read only
-/// the header before casting.
+/// The layer recognises its pointers by a `repr(C)` header `[tag, model id]` and reads nothing
+/// else before it knows the pointer is one of its own (valgrind: no invalid read here).
 fn foreign_instance_and_state_pointers_are_refused(fmu: &'static Fmu) {
     let other = Inst::initialized(fmu.other(), "foreign", &[]);
     other.run(0, 3, 0);
