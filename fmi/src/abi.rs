@@ -38,8 +38,6 @@ pub const fmi2PendingStatus: fmi2StatusKind = 1;
 pub const fmi2LastSuccessfulTime: fmi2StatusKind = 2;
 pub const fmi2Terminated: fmi2StatusKind = 3;
 
-const OK: fmi2Status = Status::Ok as fmi2Status;
-const DISCARD: fmi2Status = Status::Discard as fmi2Status;
 const ERROR: fmi2Status = Status::Error as fmi2Status;
 
 pub type fmi2CallbackLogger = unsafe extern "C" fn(
@@ -849,14 +847,6 @@ pub unsafe fn get_string_status<M: Model, const ID: u64>(
         )
     })
 }
-
-#[allow(dead_code)]
-const _: (fmi2Status, fmi2Status, fmi2StatusKind, fmi2Type) = (
-    OK,
-    DISCARD,
-    fmi2DoStepStatus + fmi2PendingStatus,
-    fmi2ModelExchange,
-);
 
 /// Export the FMI 2.0 co-simulation C API for a model type. Use once, in the FMU's cdylib crate:
 /// `fmi::export_fmu!(my_models::Thing, include_str!(concat!(env!("OUT_DIR"), "/guid.txt")));`

@@ -373,11 +373,10 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.check(Func::Get, func) {
             return s;
         }
-        let mut idx = Vec::with_capacity(0);
+        // Check every value reference first (nothing is read on an error); no allocation.
         for &vr in vrs {
-            match self.lookup(func, vr, kind) {
-                Ok(i) => idx.push(i),
-                Err(s) => return s,
+            if let Err(s) = self.lookup(func, vr, kind) {
+                return s;
             }
         }
         if self.core.state == MachineState::InitializationMode
@@ -399,8 +398,8 @@ impl<M: Model> Instance<M> {
             (Some(p), MachineState::InitializationMode) => p,
             _ => &self.core.model,
         };
-        for (k, &i) in idx.iter().enumerate() {
-            let g = match &self.vars[i].access {
+        for (k, &vr) in vrs.iter().enumerate() {
+            let g = match &self.vars[vr as usize].access {
                 Access::Real(g, _) => Got::Real(g(m)),
                 Access::Integer(g, _) | Access::Enumeration(_, g, _) => Got::Integer(g(m)),
                 Access::Boolean(g, _) => Got::Boolean(g(m)),
