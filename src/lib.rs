@@ -2,6 +2,9 @@
 //! reference generator, and the knuckle-cylinder plant. They know nothing of C; the `fmi` crate
 //! turns them into FMUs.
 
+#![forbid(unsafe_code)]
+
 pub mod controller;
+pub mod crane;
 pub mod plant;
 pub mod units;

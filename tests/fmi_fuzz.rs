@@ -188,6 +188,14 @@ fn random_call_sequences(fmu: &'static Fmu, seed: u64) {
         );
     }
     for s in spec::REACHABLE {
+        if s == spec::State::StepFailed && fmu.id == CONTROLLER {
+            // The controller accepts every finite positive step: it never discards one.
+            assert!(
+                !visited.contains(s.name()),
+                "the controller discarded a step"
+            );
+            continue;
+        }
         assert!(
             visited.contains(s.name()),
             "{}: state {} never reached",

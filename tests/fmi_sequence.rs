@@ -169,6 +169,11 @@ fn wrong_state_calls_are_refused_and_named(fmu: &'static Fmu) {
     let mut rng = Rng::new(7);
     let mut refused = 0;
     for state in spec::REACHABLE {
+        if state == State::StepFailed && fmu.id == CONTROLLER {
+            // The sampled controller accepts every finite positive step: it never discards
+            // one, so stepFailed cannot be reached.
+            continue;
+        }
         for f in spec::ALL {
             let mut d = Driver::new(fmu);
             reach(&mut d, state, &mut rng);
@@ -832,7 +837,8 @@ fn bad_step_arguments(fmu: &'static Fmu) {
         i.expect(s, ERROR, "fmi2DoStep", words);
         i.ok(i.reset(), "fmi2Reset");
     }
-    // A huge step: refused (discard) quickly, the instance is in stepFailed.
+    // A step of 1e6 s: the controller takes one sample; the plant, which would need 3e9
+    // substeps, discards it at once and is in stepFailed.
     let i = Inst::initialized(fmu, "huge step", &[]);
     i.run(0, 10, 0);
     let mut t = f64::NAN;
@@ -844,9 +850,12 @@ fn bad_step_arguments(fmu: &'static Fmu) {
     let s = i.do_step(t, 1e6);
     let dt = t0.elapsed();
     assert!(dt < Duration::from_secs(1), "fmi2DoStep(1e6) took {dt:?}");
-    assert!(s == DISCARD || s == ERROR, "{}", status_name(s));
-    i.expect(s, s, "fmi2DoStep", &["1000000"]);
-    if s == DISCARD {
+    if fmu.id == CONTROLLER {
+        i.ok(s, "fmi2DoStep(1e6)");
+        assert!((i.real("u").abs() <= 1.0) && i.real("e").is_finite());
+        i.ok(i.do_step(t + 1e6, h), "fmi2DoStep after the long step");
+    } else {
+        i.expect(s, DISCARD, "fmi2DoStep", &["1000000", "substeps"]);
         let st = unsafe { (fmu.api.get_real_status)(i.c, LAST_SUCCESSFUL_TIME, &mut last) };
         i.ok(st, "fmi2GetRealStatus");
         assert_eq!(last, t, "last successful time after the discarded step");
@@ -975,7 +984,12 @@ fn bad_set_and_get_arguments(fmu: &'static Fmu) {
     {
         let i = Inst::new(fmu, "range");
         let s = i.set_real(&[p.vr], &[-1.0]);
-        i.expect(s, ERROR, "fmi2SetReal", &[p.name.as_str(), "below min"]);
+        i.expect(
+            s,
+            ERROR,
+            "fmi2SetReal",
+            &[p.name.as_str(), "below its minimum"],
+        );
     }
 }
 

@@ -1,9 +1,10 @@
 //! One FMU instance: the calling-sequence checks, get/set, stepping, FMU state and logging, on
 //! Rust types. `abi.rs` translates C arguments to these calls; nothing here is `unsafe`.
 
+use crate::logging::num;
 use crate::logging::{category_index, escape, CATEGORIES};
 use crate::model::{Access, LogLevel, Model, ModelError, Phase, Var};
-use crate::snapshot::{self, Snapshot};
+use crate::snapshot::{self, Core, Snapshot};
 use crate::state::{Func, MachineState};
 use std::ffi::CString;
 
@@ -74,32 +75,6 @@ impl Kind {
                 | (Kind::Boolean, Access::Boolean(..))
                 | (Kind::String, Access::String(..))
         )
-    }
-}
-
-/// Everything an instance is, apart from its logger: this is what an FMU state captures.
-#[derive(Clone, serde::Serialize, serde::Deserialize)]
-pub struct Core<M> {
-    pub model: M,
-    pub state: MachineState,
-    pub time: f64,
-    pub start_time: f64,
-    pub stop_time: Option<f64>,
-    pub last_successful_time: f64,
-    pub initialized: bool,
-}
-
-impl<M: Model> Core<M> {
-    fn new() -> Self {
-        Core {
-            model: M::default(),
-            state: MachineState::Instantiated,
-            time: 0.0,
-            start_time: 0.0,
-            stop_time: None,
-            last_successful_time: 0.0,
-            initialized: false,
-        }
     }
 }
 
@@ -185,7 +160,7 @@ impl<M: Model> Instance<M> {
         let i = category_index(category).unwrap_or(0);
         let all = category_index("logAll").unwrap_or(0);
         let show =
-            status > Status::Warning || (self.logging_on && (self.enabled[i] || self.enabled[all]));
+            status > Status::Ok || (self.logging_on && (self.enabled[i] || self.enabled[all]));
         if show {
             self.sink
                 .emit(&self.name, status, category, &escape(message));
@@ -273,23 +248,38 @@ impl<M: Model> Instance<M> {
         }
         if let Some(s) = stop {
             if s.is_nan() || s < start {
-                return self.fail(F, &format!("stopTime {s} is before startTime {start}"));
+                return self.fail(
+                    F,
+                    &format!("stopTime {} s is before startTime {} s", num(s), num(start)),
+                );
             }
         }
         self.core.start_time = start;
         self.core.time = start;
         self.core.last_successful_time = start;
         self.core.stop_time = stop;
+        self.core.experiment_set_up = true;
         Status::Ok
     }
 
+    /// fmi2EnterInitializationMode. Without a preceding fmi2SetupExperiment (which the spec
+    /// requires) the call answers fmi2Warning, says what it assumes, and carries on.
     pub fn enter_initialization_mode(&mut self) -> Status {
-        if let Err(s) = self.check(Func::EnterInitializationMode, "fmi2EnterInitializationMode") {
+        const F: &str = "fmi2EnterInitializationMode";
+        if let Err(s) = self.check(Func::EnterInitializationMode, F) {
             return s;
         }
         self.core.state = MachineState::InitializationMode;
         self.dirty = true;
-        Status::Ok
+        if self.core.experiment_set_up {
+            return Status::Ok;
+        }
+        let msg = format!(
+            "{F}: called without fmi2SetupExperiment; assuming startTime = {} s, no stopTime, no tolerance",
+            num(self.core.start_time)
+        );
+        self.log(Status::Warning, "logStatusWarning", &msg);
+        Status::Warning
     }
 
     pub fn exit_initialization_mode(&mut self) -> Status {
@@ -313,7 +303,7 @@ impl<M: Model> Instance<M> {
                 self.core.last_successful_time = t0;
                 self.preview = None;
                 self.dirty = false;
-                let msg = format!("initialized at t = {t0}");
+                let msg = format!("initialized at t = {} s", num(t0));
                 self.log(Status::Ok, "logEvents", &msg);
                 Status::Ok
             }
@@ -474,48 +464,36 @@ impl<M: Model> Instance<M> {
             }
             let problem = match (&v.access, value(k)) {
                 (Access::Real(..), Value::Real(x)) if !x.is_finite() => {
-                    Some(format!("{x} is not finite"))
+                    Some(format!("= {x} is not finite"))
                 }
-                (Access::Real(..), Value::Real(x)) => match (v.min, v.max) {
-                    (Some(lo), _) if x < lo => Some(format!("{x} is below min {lo}")),
-                    (_, Some(hi)) if x > hi => Some(format!("{x} is above max {hi}")),
-                    _ => None,
-                },
+                (Access::Real(..), Value::Real(x)) => v.range_problem(x),
                 (Access::Enumeration(t, ..), Value::Integer(n))
                     if n < 1 || n as usize > t.items.len() =>
                 {
                     Some(format!(
-                        "{n} is not an item of enumeration {} (1..{})",
+                        "= {n} is not an item of enumeration {} (1..{})",
                         t.name,
                         t.items.len()
                     ))
                 }
-                (Access::Integer(..), Value::Integer(n)) => match (v.min, v.max) {
-                    (Some(lo), _) if (n as f64) < lo => Some(format!("{n} is below min {lo}")),
-                    (_, Some(hi)) if (n as f64) > hi => Some(format!("{n} is above max {hi}")),
-                    _ => None,
-                },
+                (Access::Integer(..), Value::Integer(n)) => v.range_problem(n as f64),
                 _ => None,
             };
             if let Some(p) = problem {
-                let msg = format!("{} (value reference {vr}): {p}", v.name);
+                let msg = format!("{} (value reference {vr}) {p}", v.name);
                 return self.fail(func, &msg);
             }
         }
+        // Everything is checked: the setters cannot refuse.
         for (k, &vr) in vrs.iter().enumerate() {
-            let i = vr as usize;
             let m = &mut self.core.model;
-            let r = match (&self.vars[i].access, value(k)) {
-                (Access::Real(_, s), Value::Real(x)) => s.apply(m, x),
+            match (&self.vars[vr as usize].access, value(k)) {
+                (Access::Real(_, s), Value::Real(x)) => s(m, x),
                 (Access::Integer(_, s), Value::Integer(x))
-                | (Access::Enumeration(_, _, s), Value::Integer(x)) => s.apply(m, x),
-                (Access::Boolean(_, s), Value::Boolean(x)) => s.apply(m, x),
-                (Access::String(_, s), Value::String(x)) => s.apply(m, x.to_string()),
-                _ => Err("internal: type mismatch".to_string()),
-            };
-            if let Err(e) = r {
-                let msg = format!("{}: {e}", self.vars[i].name);
-                return self.fail(func, &msg);
+                | (Access::Enumeration(_, _, s), Value::Integer(x)) => s(m, x),
+                (Access::Boolean(_, s), Value::Boolean(x)) => s(m, x),
+                (Access::String(_, s), Value::String(x)) => s(m, x.to_string()),
+                _ => {}
             }
         }
         if !vrs.is_empty() {
@@ -533,14 +511,13 @@ impl<M: Model> Instance<M> {
                     && self.vars.get(vr as usize).is_some_and(|v| {
                         v.causality == crate::model::Causality::Input
                             && matches!(v.access, Access::Real(..))
-                            && v.min.is_none_or(|lo| *x >= lo)
-                            && v.max.is_none_or(|hi| *x <= hi)
+                            && v.in_range(*x)
                     })
             });
             if ok {
                 for (&vr, &x) in vrs.iter().zip(values) {
                     if let Access::Real(_, s) = &self.vars[vr as usize].access {
-                        let _ = s.apply(&mut self.core.model, x);
+                        s(&mut self.core.model, x);
                     }
                 }
                 return Status::Ok;
@@ -558,33 +535,34 @@ impl<M: Model> Instance<M> {
         if !(h.is_finite() && h > 0.0) {
             return self.fail(
                 F,
-                &format!("communicationStepSize {h} must be finite and positive"),
+                &format!(
+                    "communicationStepSize {} s must be finite and positive",
+                    num(h)
+                ),
             );
         }
         if !t.is_finite() {
-            return self.fail(F, &format!("currentCommunicationPoint {t} is not finite"));
+            return self.fail(F, &format!("currentCommunicationPoint {t} s is not finite"));
         }
         let now = self.core.time;
         let tol = 1e-9 * now.abs().max(t.abs()).max(1.0) + 1e-6 * h;
         if (t - now).abs() > tol {
             let msg = format!(
-                "currentCommunicationPoint {t} does not continue the last communication point {now}"
+                "currentCommunicationPoint {} s does not continue the last communication point {} s",
+                num(t),
+                num(now)
             );
             return self.fail(F, &msg);
         }
         if let Some(stop) = self.core.stop_time {
             if t + h > stop + 1e-9 * stop.abs().max(1.0) + 1e-6 * h {
-                return self.fail(F, &format!("step to {} goes beyond stopTime {stop}", t + h));
+                let msg = format!(
+                    "step to {} s goes beyond stopTime {} s",
+                    num(t + h),
+                    num(stop)
+                );
+                return self.fail(F, &msg);
             }
-        }
-        let max = M::info().max_communication_step;
-        if h > max {
-            self.core.state = MachineState::StepFailed;
-            self.core.last_successful_time = now;
-            let msg = format!(
-                "communicationStepSize {h} s exceeds the maximum of {max} s; retry with smaller steps"
-            );
-            return self.discard(F, &msg);
         }
         if self.dirty {
             self.core.model.calculate();

@@ -5,6 +5,8 @@
 
 pub mod abi;
 pub mod build;
+pub mod conformance;
+pub mod declare;
 pub mod describe;
 pub mod instance;
 pub mod logging;
@@ -13,10 +15,12 @@ pub mod package;
 pub mod snapshot;
 pub mod state;
 
+pub use declare::Enumeration;
 pub use describe::{describe, guid, model_description, DeclarationError};
 pub use instance::{Instance, Status};
+pub use logging::num;
 pub use model::{
     Access, Causality, EnumType, Initial, Log, LogLevel, Model, ModelError, ModelInfo, NoLog,
-    Phase, Setter, Units, Var, Variability,
+    Phase, Units, Var, Variability,
 };
 pub use model_description as md;

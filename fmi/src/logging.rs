@@ -34,9 +34,53 @@ pub fn escape(text: &str) -> String {
     out
 }
 
+/// A number for a message: the shortest text that reads back as the same `f64`, in exponent
+/// form outside [1e-4, 1e9) (`2.5e-121`, `1.2`, `20000000`, `1e15`), never written out in full.
+pub fn num(x: f64) -> Num {
+    Num(x)
+}
+
+/// See [`num`].
+#[derive(Debug, Clone, Copy)]
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let x = self.0;
+        let a = x.abs();
+        if x == 0.0 || !x.is_finite() || (1e-4..1e9).contains(&a) {
+            write!(f, "{x}")
+        } else {
+            write!(f, "{x:e}")
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn numbers_are_compact_and_exact() {
+        for (x, text) in [
+            (2.5e-121, "2.5e-121"),
+            (1.2, "1.2"),
+            (-1.0, "-1"),
+            (0.0, "0"),
+            (200e5, "20000000"),
+            (1e15, "1e15"),
+            (1.0 / 3.0e3, "0.0003333333333333333"),
+            (3e-5, "3e-5"),
+            (f64::NAN, "NaN"),
+            (f64::INFINITY, "inf"),
+        ] {
+            let s = num(x).to_string();
+            assert_eq!(s, text);
+            if x.is_finite() {
+                assert_eq!(s.parse::<f64>().unwrap(), x, "{s} reads back");
+            }
+        }
+    }
 
     #[test]
     fn escapes_percent_hash_and_nul() {

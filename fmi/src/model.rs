@@ -22,10 +22,9 @@ pub struct ModelInfo {
     pub description: &'static str,
     pub author: &'static str,
     pub version: &'static str,
-    /// DefaultExperiment: start, stop, tolerance, step size.
+    /// DefaultExperiment: start, stop, tolerance, step size. Any finite positive communication
+    /// step is accepted; the step size here is only the suggested one.
     pub default_experiment: (f64, f64, f64, f64),
-    /// Largest communication step the model accepts (larger steps answer fmi2Discard).
-    pub max_communication_step: f64,
 }
 
 /// The unit system of one model: every unit that a variable names must be declared here.
@@ -106,7 +105,12 @@ pub trait Model: Default + Clone + Serialize + DeserializeOwned + Send + 'static
     /// parameters instead of trusting it. `initialized` tells whether the state was taken after
     /// fmi2ExitInitializationMode. The layer has already checked that every declared variable
     /// is finite and within its declared range. An `Err` refuses the buffer.
-    fn validate_restored(&mut self, initialized: bool) -> Result<(), String>;
+    /// The default accepts the state as the layer checked it: right for a model whose whole
+    /// state is its declared variables.
+    fn validate_restored(&mut self, initialized: bool) -> Result<(), String> {
+        let _ = initialized;
+        Ok(())
+    }
 }
 
 /// An enumeration type: its XML name and its items `(name, description)`; item k has value k+1.
@@ -117,40 +121,17 @@ pub struct EnumType {
     pub items: &'static [(&'static str, &'static str)],
 }
 
-/// A setter: either plain (always accepts) or checked (may refuse with a reason; the layer adds
-/// the variable name and answers fmi2Error). NaN/Inf for Real is refused by the layer already.
-pub enum Setter<M, T> {
-    Plain(fn(&mut M, T)),
-    Checked(fn(&mut M, T) -> Result<(), String>),
-}
-
-impl<M, T> Clone for Setter<M, T> {
-    fn clone(&self) -> Self {
-        *self
-    }
-}
-impl<M, T> Copy for Setter<M, T> {}
-
-impl<M, T> Setter<M, T> {
-    pub fn apply(&self, model: &mut M, value: T) -> Result<(), String> {
-        match self {
-            Setter::Plain(f) => {
-                f(model, value);
-                Ok(())
-            }
-            Setter::Checked(f) => f(model, value),
-        }
-    }
-}
-
 /// Accessor pair of one variable.
+///
+/// The setter is only called with a value the layer has checked against the declaration
+/// (finite, within `[min, max]`, an item of the enumeration), so it cannot refuse.
 pub enum Access<M> {
-    Real(fn(&M) -> f64, Setter<M, f64>),
-    Integer(fn(&M) -> i32, Setter<M, i32>),
-    Boolean(fn(&M) -> bool, Setter<M, bool>),
+    Real(fn(&M) -> f64, fn(&mut M, f64)),
+    Integer(fn(&M) -> i32, fn(&mut M, i32)),
+    Boolean(fn(&M) -> bool, fn(&mut M, bool)),
     /// Enumeration values are 1-based item indices.
-    Enumeration(&'static EnumType, fn(&M) -> i32, Setter<M, i32>),
-    String(fn(&M) -> String, Setter<M, String>),
+    Enumeration(&'static EnumType, fn(&M) -> i32, fn(&mut M, i32)),
+    String(fn(&M) -> String, fn(&mut M, String)),
 }
 
 impl<M> Clone for Access<M> {
@@ -214,17 +195,7 @@ impl<M> Var<M> {
         get: fn(&M) -> f64,
         set: fn(&mut M, f64),
     ) -> Self {
-        Self::new(name, description, Access::Real(get, Setter::Plain(set)))
-    }
-
-    /// A Real variable whose setter may refuse a value.
-    pub fn real_checked(
-        name: &'static str,
-        description: &'static str,
-        get: fn(&M) -> f64,
-        set: fn(&mut M, f64) -> Result<(), String>,
-    ) -> Self {
-        Self::new(name, description, Access::Real(get, Setter::Checked(set)))
+        Self::new(name, description, Access::Real(get, set))
     }
 
     pub fn integer(
@@ -233,7 +204,7 @@ impl<M> Var<M> {
         get: fn(&M) -> i32,
         set: fn(&mut M, i32),
     ) -> Self {
-        let mut v = Self::new(name, description, Access::Integer(get, Setter::Plain(set)));
+        let mut v = Self::new(name, description, Access::Integer(get, set));
         v.variability = Variability::Discrete;
         v
     }
@@ -244,7 +215,7 @@ impl<M> Var<M> {
         get: fn(&M) -> bool,
         set: fn(&mut M, bool),
     ) -> Self {
-        let mut v = Self::new(name, description, Access::Boolean(get, Setter::Plain(set)));
+        let mut v = Self::new(name, description, Access::Boolean(get, set));
         v.variability = Variability::Discrete;
         v
     }
@@ -258,11 +229,7 @@ impl<M> Var<M> {
         get: fn(&M) -> i32,
         set: fn(&mut M, i32),
     ) -> Self {
-        let mut v = Self::new(
-            name,
-            description,
-            Access::Enumeration(ty, get, Setter::Plain(set)),
-        );
+        let mut v = Self::new(name, description, Access::Enumeration(ty, get, set));
         v.variability = Variability::Discrete;
         v
     }
@@ -273,7 +240,7 @@ impl<M> Var<M> {
         get: fn(&M) -> String,
         set: fn(&mut M, String),
     ) -> Self {
-        let mut v = Self::new(name, description, Access::String(get, Setter::Plain(set)));
+        let mut v = Self::new(name, description, Access::String(get, set));
         v.variability = Variability::Discrete;
         v
     }
@@ -329,6 +296,33 @@ impl<M> Var<M> {
     pub fn max(mut self, max: f64) -> Self {
         self.max = Some(max);
         self
+    }
+    /// Is `x` inside the declared `[min, max]`?
+    pub fn in_range(&self, x: f64) -> bool {
+        self.min.is_none_or(|lo| x >= lo) && self.max.is_none_or(|hi| x <= hi)
+    }
+
+    /// Why `x` is outside the declared range, e.g. `= -1 Pa is below its minimum 0 Pa`; `None`
+    /// inside it.
+    pub fn range_problem(&self, x: f64) -> Option<String> {
+        let unit = match self.unit {
+            Some(u) if u != "1" => format!(" {u}"),
+            _ => String::new(),
+        };
+        let n = crate::logging::num;
+        match (self.min, self.max) {
+            (Some(lo), _) if x < lo => Some(format!(
+                "= {}{unit} is below its minimum {}{unit}",
+                n(x),
+                n(lo)
+            )),
+            (_, Some(hi)) if x > hi => Some(format!(
+                "= {}{unit} is above its maximum {}{unit}",
+                n(x),
+                n(hi)
+            )),
+            _ => None,
+        }
     }
     /// The inputs (by name) this output depends on directly.
     pub fn depends_on(mut self, inputs: &'static [&'static str]) -> Self {

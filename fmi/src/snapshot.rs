@@ -8,13 +8,43 @@
 //! A buffer that is truncated, corrupted (checksum), of another format version or of another
 //! model (GUID) is refused before any byte of the payload is trusted.
 
-use crate::instance::Core;
 use crate::model::Model;
+use crate::state::MachineState;
 use sha2::{Digest, Sha256};
+
+/// Everything an instance is, apart from its logger: this is what an FMU state captures.
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
+pub struct Core<M> {
+    pub model: M,
+    pub state: MachineState,
+    pub time: f64,
+    pub start_time: f64,
+    pub stop_time: Option<f64>,
+    pub last_successful_time: f64,
+    pub initialized: bool,
+    /// fmi2SetupExperiment was called (fmi2EnterInitializationMode warns otherwise).
+    pub experiment_set_up: bool,
+}
+
+impl<M: Model> Core<M> {
+    /// The core right after fmi2Instantiate (and fmi2Reset).
+    pub(crate) fn new() -> Self {
+        Core {
+            model: M::default(),
+            state: MachineState::Instantiated,
+            time: 0.0,
+            start_time: 0.0,
+            stop_time: None,
+            last_successful_time: 0.0,
+            initialized: false,
+            experiment_set_up: false,
+        }
+    }
+}
 
 const MAGIC: &[u8; 8] = b"KFMUSTAT";
 /// Bump when the layout of `Core` or of a model's state changes incompatibly.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 /// First word of every live [`Snapshot`].
 pub const SNAPSHOT_TAG: u64 = 0x4b46_4d55_5354_4154; // "KFMUSTAT"
 

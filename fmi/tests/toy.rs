@@ -49,7 +49,6 @@ impl Model for Toy {
             author: "tests",
             version: "1",
             default_experiment: (0.0, 10.0, 1e-6, 0.01),
-            max_communication_step: 1.0,
         }
     }
     fn units() -> fmi::Units {
@@ -227,6 +226,7 @@ fn enumeration_range_is_checked() {
         )),
         Status::Ok
     );
+    assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
     assert_eq!(i.enter_initialization_mode(), Status::Ok);
     let mut got = 0;
     assert_eq!(
@@ -247,6 +247,7 @@ fn enumeration_range_is_checked() {
 fn invalid_parameter_fails_exit_initialization_with_its_name() {
     let (mut i, msgs) = toy();
     assert_eq!(i.set_real(&[2], &[1000.0]), Status::Ok);
+    assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
     assert_eq!(i.enter_initialization_mode(), Status::Ok);
     assert_eq!(i.exit_initialization_mode(), Status::Error);
     assert!(msgs
@@ -276,17 +277,47 @@ fn do_step_checks_time_and_step() {
             .2
             .contains("fmi2DoStep"));
     }
-    let (mut i, msgs) = ready();
-    assert_eq!(i.do_step(0.0, 2.0), Status::Discard, "above max step");
-    assert!(msgs
-        .lock()
-        .unwrap()
-        .last()
-        .unwrap()
-        .2
-        .contains("exceeds the maximum"));
-    assert_eq!(i.last_successful_time(), 0.0);
-    assert_eq!(i.state().name(), "stepFailed");
+    // Any finite positive step is accepted: there is no maximum communication step.
+    let (mut i, _) = ready();
+    assert_eq!(i.set_real(&[0], &[1.0]), Status::Ok);
+    assert_eq!(i.do_step(0.0, 1e6), Status::Ok, "a long step");
+    assert_eq!(i.last_successful_time(), 1e6);
+    assert_eq!(real(&mut i, 1), 2e6);
+}
+
+/// fmi2EnterInitializationMode without fmi2SetupExperiment: fmi2Warning with a message that
+/// says what is assumed, and the instance carries on from t = 0.
+#[test]
+fn enter_initialization_without_setup_experiment_warns_and_assumes_start_zero() {
+    let (mut i, msgs) = toy();
+    assert_eq!(i.enter_initialization_mode(), Status::Warning);
+    let (status, cat, m) = msgs.lock().unwrap().last().cloned().unwrap();
+    assert_eq!(
+        (status, cat.as_str()),
+        (Status::Warning, "logStatusWarning")
+    );
+    assert!(
+        m.contains("fmi2SetupExperiment")
+            && m.contains("startTime = 0 s")
+            && m.contains("no stopTime"),
+        "{m}"
+    );
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    assert_eq!(i.do_step(0.0, 0.5), Status::Ok);
+    // With fmi2SetupExperiment first there is no warning; fmi2Reset forgets the experiment.
+    let (mut j, msgs) = toy();
+    assert_eq!(j.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(j.enter_initialization_mode(), Status::Ok);
+    assert_eq!(j.reset(), Status::Ok);
+    assert_eq!(j.enter_initialization_mode(), Status::Warning);
+    assert_eq!(
+        msgs.lock()
+            .unwrap()
+            .iter()
+            .filter(|m| m.0 == Status::Warning)
+            .count(),
+        1
+    );
 }
 
 #[test]
@@ -416,4 +447,56 @@ fn packaging_is_deterministic_and_checks_the_guid() {
     let e = fmi::package::write_fmu::<Toy>(&lib, &dir.join("c")).unwrap_err();
     assert!(e.contains("does not contain GUID"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The generic declaration checks: the toy passes, and a copy whose `k` setter writes `g`
+/// (a setter wired to the wrong field) fails, naming both variables.
+#[test]
+fn generic_setter_check_catches_a_miswired_setter() {
+    fmi::conformance::setters_are_independent::<Toy>().unwrap();
+
+    #[derive(Clone, Default, Serialize, Deserialize)]
+    struct Miswired {
+        t: Toy,
+    }
+    impl Model for Miswired {
+        fn info() -> ModelInfo {
+            Toy::info()
+        }
+        fn units() -> fmi::Units {
+            Toy::units()
+        }
+        fn variables() -> Vec<Var<Self>> {
+            fmi::variables![Miswired;
+                real k: parameter, "m", min 0.0, "fixed gain" => t.k;
+                real g: parameter tunable, "m", "tunable gain" => t.g;
+            ]
+            .into_iter()
+            .enumerate()
+            .map(|(i, mut v)| {
+                if i == 0 {
+                    v.access = fmi::Access::Real(|m| m.t.k, |m, x| m.t.g = x);
+                }
+                v
+            })
+            .collect()
+        }
+        fn initialize(&mut self, t0: f64, log: &mut dyn Log) -> Result<(), ModelError> {
+            self.t.initialize(t0, log)
+        }
+        fn do_step(&mut self, t: f64, h: f64, log: &mut dyn Log) -> Result<(), ModelError> {
+            self.t.do_step(t, h, log)
+        }
+    }
+    let e = fmi::conformance::setters_are_independent::<Miswired>().unwrap_err();
+    assert!(e.contains("k set to") && e.contains("changed g"), "{e}");
+}
+
+/// Declared bounds are accepted; a value beyond one is refused by the set.
+#[test]
+fn generic_bounds_check_on_the_toy() {
+    let o = fmi::conformance::declared_bounds::<Toy>().unwrap();
+    // k: min 0 (no max); n: min 0, max 10.
+    assert_eq!(o.len(), 3, "{o:?}");
+    assert!(o.iter().all(|b| b.refused.is_none()), "{o:?}");
 }

@@ -6,6 +6,8 @@
 //! ModelVariables, ModelStructure. [`write`] gives deterministic bytes (no time stamp, shortest
 //! round-trip number formatting); [`read`] parses the same types back, so tests can round-trip.
 
+#![forbid(unsafe_code)]
+
 mod html;
 mod units;
 mod xml;

@@ -25,42 +25,20 @@
 
 use serde::{Deserialize, Serialize};
 
-/// The control law, an FMI Enumeration `ControlLaw` with values 1..=5 in this order.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub enum Law {
-    /// Fixed, direction-switched theoretical gains (Eq. 7).
-    Fixed = 1,
-    /// MIT rule, single state (Eqs. 8-9).
-    Mit = 2,
-    /// Sign-sign with tanh, single state (Eqs. 10-12).
-    SignSign = 3,
-    /// Differential MIT rule, two states (Eqs. 20-23).
-    #[default]
-    MitDifferential = 4,
-    /// Differential sign-sign with tanh, two states (Eqs. 24-27).
-    SignSignDifferential = 5,
+fmi::enumeration! {
+    /// The control law: the FMI enumeration `ControlLaw`, values 1..=5 in this order.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+    pub enum Law: "ControlLaw", "Feedforward control law" {
+        Fixed = "fixed", "Fixed theoretical gains A_piston/Q_max (v_ref > 0) and A_annulus/Q_max (Eq. 7)";
+        Mit = "mit", "MIT rule, one state for both directions (Eqs. 8-9)";
+        SignSign = "sign_sign", "Sign-sign with tanh, one state for both directions (Eqs. 10-12)";
+        #[default]
+        MitDifferential = "mit_differential", "Differential MIT rule, one state per direction (Eqs. 20-23)";
+        SignSignDifferential = "sign_sign_differential", "Differential sign-sign with tanh, one state per direction (Eqs. 24-27)";
+    }
 }
 
 impl Law {
-    /// All laws in enumeration order.
-    pub const ALL: [Law; 5] = [
-        Law::Fixed,
-        Law::Mit,
-        Law::SignSign,
-        Law::MitDifferential,
-        Law::SignSignDifferential,
-    ];
-
-    /// The law with FMI enumeration value `v` (1-based).
-    pub fn from_value(v: i32) -> Option<Law> {
-        Law::ALL.into_iter().find(|l| l.value() == v)
-    }
-
-    /// The FMI enumeration value (1-based).
-    pub fn value(self) -> i32 {
-        self as i32
-    }
-
     /// Does the law keep separate states for the two directions?
     pub fn is_differential(self) -> bool {
         matches!(self, Law::MitDifferential | Law::SignSignDifferential)

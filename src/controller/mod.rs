@@ -35,39 +35,11 @@ pub mod deadband;
 pub mod laws;
 pub mod reference;
 
-use fmi::{EnumType, Log, Model, ModelError, ModelInfo, Units, Var};
+use fmi::{num, Log, Model, ModelError, ModelInfo, Units, Var};
 use serde::{Deserialize, Serialize};
 
 pub use laws::{Adaptation, FeedforwardState, Gains, Law};
 pub use reference::Trapezoid;
-
-/// The `ControlLaw` enumeration type; item k has value k+1 (= [`Law::value`]).
-pub static CONTROL_LAW: EnumType = EnumType {
-    name: "ControlLaw",
-    description: "Feedforward control law",
-    items: &[
-        (
-            "fixed",
-            "Fixed theoretical gains A_piston/Q_max (v_ref > 0) and A_annulus/Q_max (Eq. 7)",
-        ),
-        ("mit", "MIT rule, one state for both directions (Eqs. 8-9)"),
-        (
-            "sign_sign",
-            "Sign-sign with tanh, one state for both directions (Eqs. 10-12)",
-        ),
-        (
-            "mit_differential",
-            "Differential MIT rule, one state per direction (Eqs. 20-23)",
-        ),
-        (
-            "sign_sign_differential",
-            "Differential sign-sign with tanh, one state per direction (Eqs. 24-27)",
-        ),
-    ],
-};
-
-const D_PISTON: f64 = 0.15;
-const D_ROD: f64 = 0.1;
 
 /// The controller model. Public fields are the FMI variables (SI units); the rest is state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -81,8 +53,8 @@ pub struct AdaptiveFeedforward {
     pub v_ref_ext: f64,
 
     // ---- parameters
-    /// Control law, [`Law::value`].
-    pub law: i32,
+    /// Control law.
+    pub law: Law,
     pub kp: f64,
     pub gamma_mit: f64,
     pub gamma_ss: f64,
@@ -119,7 +91,6 @@ pub struct AdaptiveFeedforward {
 
     // ---- state
     z: FeedforwardState,
-    active_law: Law,
     gains: Gains,
     path: Trapezoid,
     /// Time origin of the reference generator (`t0` of `initialize`).
@@ -132,15 +103,16 @@ pub struct AdaptiveFeedforward {
 
 impl Default for AdaptiveFeedforward {
     fn default() -> Self {
+        use crate::crane::{D_PISTON, D_ROD, Q_MAX};
         let a_piston = std::f64::consts::PI * D_PISTON * D_PISTON / 4.0;
         let a_annulus = std::f64::consts::PI * (D_PISTON * D_PISTON - D_ROD * D_ROD) / 4.0;
-        let q_max = 40.0 / 60000.0;
+        let q_max = Q_MAX;
         let (x_hi, x_lo, v_max, t_ramp, t_dwell, t_hold) = (0.52, 0.06, 0.03, 0.5, 2.0, 2.0);
         let mut m = AdaptiveFeedforward {
             x: 0.52,
             x_ref_ext: 0.52,
             v_ref_ext: 0.0,
-            law: Law::default().value(),
+            law: Law::default(),
             kp: 7.0,
             gamma_mit: 200.0,
             gamma_ss: 0.1,
@@ -171,7 +143,6 @@ impl Default for AdaptiveFeedforward {
             u_ff: 0.0,
             u_fb: 0.0,
             z: FeedforwardState::default(),
-            active_law: Law::default(),
             gains: Gains {
                 kp: 0.0,
                 gamma_mit: 0.0,
@@ -196,32 +167,6 @@ fn fail(msg: String) -> ModelError {
     ModelError::Error(msg)
 }
 
-fn check_finite(name: &str, v: f64) -> Result<(), ModelError> {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(fail(format!("parameter `{name}` = {v} must be finite")))
-    }
-}
-
-fn check_non_negative(name: &str, v: f64) -> Result<(), ModelError> {
-    check_finite(name, v)?;
-    if v >= 0.0 {
-        Ok(())
-    } else {
-        Err(fail(format!("parameter `{name}` = {v} must be >= 0")))
-    }
-}
-
-fn check_positive(name: &str, v: f64) -> Result<(), ModelError> {
-    check_finite(name, v)?;
-    if v > 0.0 {
-        Ok(())
-    } else {
-        Err(fail(format!("parameter `{name}` = {v} must be > 0")))
-    }
-}
-
 impl AdaptiveFeedforward {
     /// The current feedforward states.
     pub fn states(&self) -> FeedforwardState {
@@ -238,11 +183,6 @@ impl AdaptiveFeedforward {
         self.time
     }
 
-    /// The control law in use after `initialize`.
-    pub fn active_law(&self) -> Law {
-        self.active_law
-    }
-
     fn collect_gains(&self) -> Gains {
         Gains {
             kp: self.kp,
@@ -255,30 +195,16 @@ impl AdaptiveFeedforward {
         }
     }
 
-    /// Check every parameter; the error message names the offending parameter.
-    pub fn validate(&self) -> Result<(Law, Trapezoid), ModelError> {
-        let law = Law::from_value(self.law).ok_or_else(|| {
-            fail(format!(
-                "parameter `law` = {} is not a ControlLaw value (1..=5)",
-                self.law
-            ))
-        })?;
-        check_non_negative("kp", self.kp)?;
-        check_non_negative("gamma_mit", self.gamma_mit)?;
-        check_non_negative("gamma_ss", self.gamma_ss)?;
-        check_positive("k_e", self.k_e)?;
-        check_positive("k_v", self.k_v)?;
-        check_non_negative("z_ff_pos_start", self.z_ff_pos_start)?;
-        check_non_negative("z_ff_neg_start", self.z_ff_neg_start)?;
-        check_positive("A_piston", self.a_piston)?;
-        check_positive("A_annulus", self.a_annulus)?;
+    /// Check the relations between parameters (each parameter's own range is declared and
+    /// enforced by the FMI layer on every set); the message names the parameters involved.
+    pub fn validate(&self) -> Result<Trapezoid, ModelError> {
         if self.a_annulus >= self.a_piston {
             return Err(fail(format!(
-                "parameter `A_annulus` = {} m2 must be smaller than `A_piston` = {} m2",
-                self.a_annulus, self.a_piston
+                "parameter A_annulus = {} m2 must be smaller than A_piston = {} m2",
+                num(self.a_annulus),
+                num(self.a_piston)
             )));
         }
-        check_positive("Q_max", self.q_max)?;
         let path = Trapezoid::new(
             self.x_hi,
             self.x_lo,
@@ -293,33 +219,16 @@ impl AdaptiveFeedforward {
         let u_in = v * self.a_annulus / self.q_max;
         if u_out > 1.0 || u_in > 1.0 {
             return Err(fail(format!(
-                "parameter `v_max` = {} m/s needs a valve command of {:.3} out / {:.3} in \
-                 (v_max*A/Q_max), more than 1: the valve cannot deliver it (limit {:.5} m/s)",
-                self.v_max,
+                "parameter v_max = {} m/s needs a valve command of {:.3} out / {:.3} in \
+                 (v_max*A_piston/Q_max, v_max*A_annulus/Q_max), more than 1: the valve cannot \
+                 deliver it (limit {} m/s)",
+                num(self.v_max),
                 u_out,
                 u_in,
-                self.q_max / self.a_piston
+                num(self.q_max / self.a_piston)
             )));
         }
-        if !(self.u_db_pos.is_finite() && (0.0..1.0).contains(&self.u_db_pos)) {
-            return Err(fail(format!(
-                "parameter `u_db_pos` = {} must lie in [0, 1)",
-                self.u_db_pos
-            )));
-        }
-        if !(self.u_db_neg.is_finite() && self.u_db_neg > -1.0 && self.u_db_neg <= 0.0) {
-            return Err(fail(format!(
-                "parameter `u_db_neg` = {} must lie in (-1, 0]",
-                self.u_db_neg
-            )));
-        }
-        if !(self.u_db_band.is_finite() && (0.0..1.0).contains(&self.u_db_band)) {
-            return Err(fail(format!(
-                "parameter `u_db_band` = {} must lie in [0, 1)",
-                self.u_db_band
-            )));
-        }
-        Ok((law, path))
+        Ok(path)
     }
 
     /// Compute the sample at time `t`; `h = Some(dt)` adapts with the time `dt` since the previous
@@ -332,12 +241,12 @@ impl AdaptiveFeedforward {
         };
         let e = x_ref - self.x;
         if let Some(h) = h {
-            let a = laws::adapt(self.active_law, &self.gains, &mut self.z, e, v_ref, h);
+            let a = laws::adapt(self.law, &self.gains, &mut self.z, e, v_ref, h);
             if matches!(a, Adaptation::Frozen(_)) {
                 self.frozen_samples += 1;
             }
         }
-        let c = laws::command(self.active_law, &self.gains, &self.z, e, v_ref);
+        let c = laws::command(self.law, &self.gains, &self.z, e, v_ref);
         let u = if self.deadband_compensation {
             deadband::compensate(c.u_raw, self.u_db_pos, self.u_db_neg, self.u_db_band)
         } else {
@@ -364,7 +273,6 @@ impl Model for AdaptiveFeedforward {
             author: "knuckle-fmu developers",
             version: "0.1.0",
             default_experiment: (0.0, 1000.0, 1e-6, 1e-3),
-            max_communication_step: 1.0,
         }
     }
 
@@ -372,343 +280,49 @@ impl Model for AdaptiveFeedforward {
         crate::units::select(&["1", "m", "m/s", "m2", "m3/s", "s", "1/m", "s/m", "s/m3"])
     }
 
+    #[rustfmt::skip]
     fn variables() -> Vec<Var<Self>> {
-        type V = Var<AdaptiveFeedforward>;
-        const ALL_IN: &[&str] = &["x", "x_ref_ext", "v_ref_ext"];
-        vec![
+        fmi::variables![Self;
             // ---- inputs
-            V::real(
-                "x",
-                "Measured cylinder stroke",
-                |m| m.x,
-                |m, v| m.x = v,
-            )
-            .input()
-            .unit("m")
-            .display_unit("mm"),
-            V::real(
-                "x_ref_ext",
-                "External position reference (used if external_reference)",
-                |m| m.x_ref_ext,
-                |m, v| m.x_ref_ext = v,
-            )
-            .input()
-            .unit("m")
-            .display_unit("mm"),
-            V::real(
-                "v_ref_ext",
-                "External velocity reference (used if external_reference)",
-                |m| m.v_ref_ext,
-                |m, v| m.v_ref_ext = v,
-            )
-            .input()
-            .unit("m/s")
-            .display_unit("mm/s"),
+            real x: input, "m" / "mm", "Measured cylinder stroke" => x;
+            real x_ref_ext: input, "m" / "mm", "External position reference (used if external_reference)" => x_ref_ext;
+            real v_ref_ext: input, "m/s" / "mm/s", "External velocity reference (used if external_reference)" => v_ref_ext;
             // ---- outputs
-            V::real(
-                "u",
-                "Valve command: kp*e + u_ff, deadband-compensated if enabled, saturated to [-1, 1]",
-                |m| m.u,
-                |m, v| m.u = v,
-            )
-            .output()
-            .discrete()
-            .unit("1")
-            .min(-1.0)
-            .max(1.0)
-            .depends_on(ALL_IN),
-            V::real(
-                "x_ref",
-                "Position reference (generator, or x_ref_ext if external_reference)",
-                |m| m.x_ref,
-                |m, v| m.x_ref = v,
-            )
-            .output()
-            .discrete()
-            .unit("m")
-            .display_unit("mm")
-            .depends_on(&["x_ref_ext"]),
-            V::real(
-                "v_ref",
-                "Velocity reference (generator, or v_ref_ext if external_reference)",
-                |m| m.v_ref,
-                |m, v| m.v_ref = v,
-            )
-            .output()
-            .discrete()
-            .unit("m/s")
-            .display_unit("mm/s")
-            .depends_on(&["v_ref_ext"]),
-            V::real(
-                "e",
-                "Position error x_ref - x",
-                |m| m.e,
-                |m, v| m.e = v,
-            )
-            .output()
-            .discrete()
-            .unit("m")
-            .display_unit("mm")
-            .depends_on(&["x", "x_ref_ext"]),
-            V::real(
-                "u_ff",
-                "Feedforward part of the command, z*v_ref (before compensation and saturation)",
-                |m| m.u_ff,
-                |m, v| m.u_ff = v,
-            )
-            .output()
-            .discrete()
-            .unit("1")
-            .depends_on(ALL_IN),
-            V::real(
-                "u_fb",
-                "Feedback part of the command, kp*e (before compensation and saturation)",
-                |m| m.u_fb,
-                |m, v| m.u_fb = v,
-            )
-            .output()
-            .discrete()
-            .unit("1")
-            .depends_on(&["x", "x_ref_ext"]),
-            V::real(
-                "z_ff_pos",
-                "Out-stroke feedforward gain (the single state for mit/sign_sign, k_ff_pos for fixed)",
-                |m| m.z.z_pos,
-                |m, v| m.z.z_pos = v,
-            )
-            .output()
-            .discrete()
-            .unit("s/m")
-            .depends_on(ALL_IN),
-            V::real(
-                "z_ff_neg",
-                "In-stroke feedforward gain (the single state for mit/sign_sign, k_ff_neg for fixed)",
-                |m| m.z.z_neg,
-                |m, v| m.z.z_neg = v,
-            )
-            .output()
-            .discrete()
-            .unit("s/m")
-            .depends_on(ALL_IN),
+            real u: output discrete, "1", min -1.0, max 1.0, depends(x, x_ref_ext, v_ref_ext), "Valve command: kp*e + u_ff, deadband-compensated if enabled, saturated to [-1, 1]" => u;
+            real x_ref: output discrete, "m" / "mm", depends(x_ref_ext), "Position reference (generator, or x_ref_ext if external_reference)" => x_ref;
+            real v_ref: output discrete, "m/s" / "mm/s", depends(v_ref_ext), "Velocity reference (generator, or v_ref_ext if external_reference)" => v_ref;
+            real e: output discrete, "m" / "mm", depends(x, x_ref_ext), "Position error x_ref - x" => e;
+            real u_ff: output discrete, "1", depends(x, x_ref_ext, v_ref_ext), "Feedforward part of the command, z*v_ref (before compensation and saturation)" => u_ff;
+            real u_fb: output discrete, "1", depends(x, x_ref_ext), "Feedback part of the command, kp*e (before compensation and saturation)" => u_fb;
+            real z_ff_pos: output discrete, "s/m", depends(x, x_ref_ext, v_ref_ext), "Out-stroke feedforward gain (the single state for mit/sign_sign, k_ff_pos for fixed)" => z.z_pos;
+            real z_ff_neg: output discrete, "s/m", depends(x, x_ref_ext, v_ref_ext), "In-stroke feedforward gain (the single state for mit/sign_sign, k_ff_neg for fixed)" => z.z_neg;
             // ---- controller parameters
-            V::enumeration(
-                "law",
-                "Control law",
-                &CONTROL_LAW,
-                |m| m.law,
-                |m, v| m.law = v,
-            )
-            .parameter(),
-            V::real(
-                "kp",
-                "Proportional position gain",
-                |m| m.kp,
-                |m, v| m.kp = v,
-            )
-            .parameter()
-            .unit("1/m")
-            .min(0.0),
-            V::real(
-                "gamma_mit",
-                "Adaptation gain of the MIT laws",
-                |m| m.gamma_mit,
-                |m, v| m.gamma_mit = v,
-            )
-            .parameter()
-            .unit("s/m3")
-            .min(0.0),
-            V::real(
-                "gamma_ss",
-                "Adaptation gain of the sign-sign laws (dz/dt = gamma_ss*tanh*tanh)",
-                |m| m.gamma_ss,
-                |m, v| m.gamma_ss = v,
-            )
-            .parameter()
-            .unit("1/m")
-            .min(0.0),
-            V::real(
-                "k_e",
-                "tanh sharpness for the position error (sign-sign laws)",
-                |m| m.k_e,
-                |m, v| m.k_e = v,
-            )
-            .parameter()
-            .unit("1/m")
-            .min(0.0),
-            V::real(
-                "k_v",
-                "tanh sharpness for the velocity reference (sign-sign laws)",
-                |m| m.k_v,
-                |m, v| m.k_v = v,
-            )
-            .parameter()
-            .unit("s/m")
-            .min(0.0),
-            V::real(
-                "z_ff_pos_start",
-                "Initial out-stroke feedforward state (also the single state of mit/sign_sign)",
-                |m| m.z_ff_pos_start,
-                |m, v| m.z_ff_pos_start = v,
-            )
-            .parameter()
-            .unit("s/m")
-            .min(0.0),
-            V::real(
-                "z_ff_neg_start",
-                "Initial in-stroke feedforward state (differential laws)",
-                |m| m.z_ff_neg_start,
-                |m, v| m.z_ff_neg_start = v,
-            )
-            .parameter()
-            .unit("s/m")
-            .min(0.0),
-            V::real(
-                "A_piston",
-                "Piston area of the cylinder (nominal model of the feedforward)",
-                |m| m.a_piston,
-                |m, v| m.a_piston = v,
-            )
-            .parameter()
-            .unit("m2")
-            .display_unit("cm2")
-            .min(0.0),
-            V::real(
-                "A_annulus",
-                "Annulus (rod-side) area of the cylinder (nominal model)",
-                |m| m.a_annulus,
-                |m, v| m.a_annulus = v,
-            )
-            .parameter()
-            .unit("m2")
-            .display_unit("cm2")
-            .min(0.0),
-            V::real(
-                "Q_max",
-                "Valve flow at full command (nominal model)",
-                |m| m.q_max,
-                |m, v| m.q_max = v,
-            )
-            .parameter()
-            .unit("m3/s")
-            .display_unit("L/min")
-            .min(0.0),
-            V::real(
-                "k_ff_pos",
-                "Theoretical out-stroke feedforward gain A_piston/Q_max",
-                |m| m.k_ff_pos,
-                |m, v| m.k_ff_pos = v,
-            )
-            .calculated_parameter()
-            .unit("s/m"),
-            V::real(
-                "k_ff_neg",
-                "Theoretical in-stroke feedforward gain A_annulus/Q_max",
-                |m| m.k_ff_neg,
-                |m, v| m.k_ff_neg = v,
-            )
-            .calculated_parameter()
-            .unit("s/m"),
+            enumeration law: parameter, "Control law" => law;
+            real kp: parameter, "1/m", min 0.0, "Proportional position gain" => kp;
+            real gamma_mit: parameter, "s/m3", min 0.0, "Adaptation gain of the MIT laws" => gamma_mit;
+            real gamma_ss: parameter, "1/m", min 0.0, "Adaptation gain of the sign-sign laws (dz/dt = gamma_ss*tanh*tanh)" => gamma_ss;
+            real k_e: parameter, "1/m", min 0.0, "tanh sharpness for the position error (sign-sign laws)" => k_e;
+            real k_v: parameter, "s/m", min 0.0, "tanh sharpness for the velocity reference (sign-sign laws)" => k_v;
+            real z_ff_pos_start: parameter, "s/m", min 0.0, "Initial out-stroke feedforward state (also the single state of mit/sign_sign)" => z_ff_pos_start;
+            real z_ff_neg_start: parameter, "s/m", min 0.0, "Initial in-stroke feedforward state (differential laws)" => z_ff_neg_start;
+            real A_piston: parameter, "m2" / "cm2", min 1e-5, max 1.0, "Piston area of the cylinder (nominal model of the feedforward)" => a_piston;
+            real A_annulus: parameter, "m2" / "cm2", min 1e-5, max 1.0, "Annulus (rod-side) area of the cylinder (nominal model)" => a_annulus;
+            real Q_max: parameter, "m3/s" / "L/min", min 1e-6, max 1.0, "Valve flow at full command (nominal model)" => q_max;
+            real k_ff_pos: calculated_parameter, "s/m", "Theoretical out-stroke feedforward gain A_piston/Q_max" => k_ff_pos;
+            real k_ff_neg: calculated_parameter, "s/m", "Theoretical in-stroke feedforward gain A_annulus/Q_max" => k_ff_neg;
             // ---- reference generator
-            V::boolean(
-                "external_reference",
-                "Take the reference from x_ref_ext/v_ref_ext instead of the generator",
-                |m| m.external_reference,
-                |m, v| m.external_reference = v,
-            )
-            .parameter(),
-            V::real(
-                "x_hi",
-                "Generator: extended end position (start of the path)",
-                |m| m.x_hi,
-                |m, v| m.x_hi = v,
-            )
-            .parameter()
-            .unit("m")
-            .display_unit("mm"),
-            V::real(
-                "x_lo",
-                "Generator: retracted end position",
-                |m| m.x_lo,
-                |m, v| m.x_lo = v,
-            )
-            .parameter()
-            .unit("m")
-            .display_unit("mm"),
-            V::real(
-                "v_max",
-                "Generator: cruise speed of a move",
-                |m| m.v_max,
-                |m, v| m.v_max = v,
-            )
-            .parameter()
-            .unit("m/s")
-            .display_unit("mm/s")
-            .min(0.0),
-            V::real(
-                "t_ramp",
-                "Generator: acceleration ramp time (acceleration v_max/t_ramp)",
-                |m| m.t_ramp,
-                |m, v| m.t_ramp = v,
-            )
-            .parameter()
-            .unit("s")
-            .min(0.0),
-            V::real(
-                "t_dwell",
-                "Generator: dwell time at each end",
-                |m| m.t_dwell,
-                |m, v| m.t_dwell = v,
-            )
-            .parameter()
-            .unit("s")
-            .min(0.0),
-            V::real(
-                "t_hold",
-                "Generator: initial hold at x_hi",
-                |m| m.t_hold,
-                |m, v| m.t_hold = v,
-            )
-            .parameter()
-            .unit("s")
-            .min(0.0),
+            boolean external_reference: parameter, "Take the reference from x_ref_ext/v_ref_ext instead of the generator" => external_reference;
+            real x_hi: parameter, "m" / "mm", min 0.0, max 10.0, "Generator: extended end position (start of the path)" => x_hi;
+            real x_lo: parameter, "m" / "mm", min 0.0, max 10.0, "Generator: retracted end position" => x_lo;
+            real v_max: parameter, "m/s" / "mm/s", min 1e-4, max 10.0, "Generator: cruise speed of a move" => v_max;
+            real t_ramp: parameter, "s", min 0.0, "Generator: acceleration ramp time (acceleration v_max/t_ramp)" => t_ramp;
+            real t_dwell: parameter, "s", min 0.0, "Generator: dwell time at each end" => t_dwell;
+            real t_hold: parameter, "s", min 0.0, "Generator: initial hold at x_hi" => t_hold;
             // ---- deadband compensation
-            V::boolean(
-                "deadband_compensation",
-                "Apply the valve deadband compensation of Eq. 28",
-                |m| m.deadband_compensation,
-                |m, v| m.deadband_compensation = v,
-            )
-            .parameter(),
-            V::real(
-                "u_db_pos",
-                "Out-stroke valve deadband u+ (Eq. 28)",
-                |m| m.u_db_pos,
-                |m, v| m.u_db_pos = v,
-            )
-            .parameter()
-            .unit("1")
-            .min(0.0)
-            .max(1.0),
-            V::real(
-                "u_db_neg",
-                "In-stroke valve deadband u- (Eq. 28)",
-                |m| m.u_db_neg,
-                |m, v| m.u_db_neg = v,
-            )
-            .parameter()
-            .unit("1")
-            .min(-1.0)
-            .max(0.0),
-            V::real(
-                "u_db_band",
-                "Desired closed band u~ around zero command (Eq. 28)",
-                |m| m.u_db_band,
-                |m, v| m.u_db_band = v,
-            )
-            .parameter()
-            .unit("1")
-            .min(0.0)
-            .max(1.0),
+            boolean deadband_compensation: parameter, "Apply the valve deadband compensation of Eq. 28" => deadband_compensation;
+            real u_db_pos: parameter, "1", min 0.0, max 1.0, "Out-stroke valve deadband u+ (Eq. 28)" => u_db_pos;
+            real u_db_neg: parameter, "1", min -1.0, max 0.0, "In-stroke valve deadband u- (Eq. 28)" => u_db_neg;
+            real u_db_band: parameter, "1", min 0.0, max 1.0, "Desired closed band u~ around zero command (Eq. 28)" => u_db_band;
         ]
     }
 
@@ -719,14 +333,18 @@ impl Model for AdaptiveFeedforward {
 
     fn initialize(&mut self, t0: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
         if !t0.is_finite() {
-            return Err(fail(format!("start time {t0} must be finite")));
+            return Err(fail(format!("start time {t0} s must be finite")));
         }
-        let (law, path) = self.validate()?;
+        let path = self.validate()?;
         self.calculate();
-        self.active_law = law;
         self.path = path;
         self.gains = self.collect_gains();
-        self.z = laws::initial_state(law, &self.gains, self.z_ff_pos_start, self.z_ff_neg_start);
+        self.z = laws::initial_state(
+            self.law,
+            &self.gains,
+            self.z_ff_pos_start,
+            self.z_ff_neg_start,
+        );
         self.t_start = t0;
         self.frozen_samples = 0;
         self.sample(t0, None);
@@ -739,9 +357,8 @@ impl Model for AdaptiveFeedforward {
         if !initialized {
             return Ok(());
         }
-        let (law, path) = self.validate().map_err(|e| e.message().to_string())?;
+        let path = self.validate().map_err(|e| e.message().to_string())?;
         self.calculate();
-        self.active_law = law;
         self.path = path;
         self.gains = self.collect_gains();
         for (what, v) in [
@@ -756,8 +373,9 @@ impl Model for AdaptiveFeedforward {
         }
         if self.time < self.t_start {
             return Err(format!(
-                "sample time {} is before the start {}",
-                self.time, self.t_start
+                "sample time {} s is before the start {} s",
+                num(self.time),
+                num(self.t_start)
             ));
         }
         Ok(())
@@ -772,8 +390,9 @@ impl Model for AdaptiveFeedforward {
         let dt = t - self.time;
         if dt < 0.0 {
             return Err(ModelError::Error(format!(
-                "sample time {t} is before the previous sample {}",
-                self.time
+                "sample time {} s is before the previous sample {} s",
+                num(t),
+                num(self.time)
             )));
         }
         self.sample(t, (dt > 0.0).then_some(dt));

@@ -18,7 +18,7 @@
 //! ramp up `v = σ·a·τ, d = ½·a·τ²`; cruise `v = σ·v_p, d = ½·v_p·t_acc + v_p·(τ − t_acc)`;
 //! ramp down `v = σ·a·(t_move − τ), d = D − ½·a·(t_move − τ)²`; `x_ref = x_start + σ·d`.
 
-use fmi::ModelError;
+use fmi::{num, ModelError};
 use serde::{Deserialize, Serialize};
 
 /// A validated trapezoidal point-to-point path. Build it with [`Trapezoid::new`].
@@ -48,7 +48,7 @@ fn finite(name: &str, v: f64) -> Result<(), ModelError> {
     if v.is_finite() {
         Ok(())
     } else {
-        Err(err(format!("parameter `{name}` = {v} must be finite")))
+        Err(err(format!("parameter {name} = {v} must be finite")))
     }
 }
 
@@ -57,7 +57,7 @@ fn non_negative(name: &str, v: f64) -> Result<(), ModelError> {
     if v >= 0.0 {
         Ok(())
     } else {
-        Err(err(format!("parameter `{name}` = {v} s must be >= 0")))
+        Err(err(format!("parameter {name} = {} s must be >= 0", num(v))))
     }
 }
 
@@ -78,12 +78,17 @@ impl Trapezoid {
         finite("x_lo", x_lo)?;
         if x_lo >= x_hi {
             return Err(err(format!(
-                "parameter `x_lo` = {x_lo} m must be smaller than `x_hi` = {x_hi} m"
+                "parameter x_lo = {} m must be smaller than x_hi = {} m",
+                num(x_lo),
+                num(x_hi)
             )));
         }
         finite("v_max", v_max)?;
         if v_max <= 0.0 {
-            return Err(err(format!("parameter `v_max` = {v_max} m/s must be > 0")));
+            return Err(err(format!(
+                "parameter v_max = {} m/s must be > 0",
+                num(v_max)
+            )));
         }
         non_negative("t_ramp", t_ramp)?;
         non_negative("t_dwell", t_dwell)?;
@@ -91,8 +96,8 @@ impl Trapezoid {
         let path = Self::build(x_hi, x_lo, v_max, t_ramp, t_dwell, t_hold);
         if !(path.period().is_finite() && path.period() > 0.0) {
             return Err(err(format!(
-                "parameters `x_hi`, `x_lo`, `v_max` give a non-finite period {}",
-                path.period()
+                "parameters x_hi, x_lo, v_max give a non-finite period {} s",
+                num(path.period())
             )));
         }
         Ok(path)
@@ -347,7 +352,7 @@ mod tests {
         for (name, r) in cases {
             match r {
                 Err(ModelError::Error(m)) => {
-                    assert!(m.contains(&format!("`{name}`")), "{name}: {m}")
+                    assert!(m.contains(&format!("parameter {name} ")), "{name}: {m}")
                 }
                 other => panic!("{name}: expected an error, got {other:?}"),
             }

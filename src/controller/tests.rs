@@ -1,7 +1,7 @@
 //! Model-level tests of [`AdaptiveFeedforward`] (without the FMI machinery).
 
 use super::*;
-use fmi::{Access, Causality, NoLog};
+use fmi::{Access, NoLog};
 
 fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol
@@ -113,7 +113,7 @@ fn generator_time_origin_is_t0() {
 fn external_reference_is_echoed() {
     let mut m = AdaptiveFeedforward {
         external_reference: true,
-        law: Law::Fixed.value(),
+        law: Law::Fixed,
         x_ref_ext: 0.3,
         v_ref_ext: -0.02,
         x: 0.31,
@@ -138,7 +138,7 @@ fn external_reference_is_echoed() {
 #[test]
 fn fixed_law_outputs_fixed_gains() {
     let mut m = AdaptiveFeedforward {
-        law: Law::Fixed.value(),
+        law: Law::Fixed,
         z_ff_pos_start: 3.0,
         ..Default::default()
     };
@@ -154,7 +154,7 @@ fn fixed_law_outputs_fixed_gains() {
 fn single_state_laws_show_one_state_in_both_outputs() {
     for law in [Law::Mit, Law::SignSign] {
         let mut m = AdaptiveFeedforward {
-            law: law.value(),
+            law,
             z_ff_pos_start: 5.0,
             z_ff_neg_start: 9.0, // ignored by single-state laws
             x: 0.51,             // lag behind the retract: e < 0, v < 0 -> z grows
@@ -219,7 +219,7 @@ fn command_saturates() {
 fn stuck_plant_keeps_states_bounded() {
     for law in Law::ALL {
         let mut m = AdaptiveFeedforward {
-            law: law.value(),
+            law,
             ..Default::default()
         };
         init(&mut m, 0.0);
@@ -286,7 +286,7 @@ fn ideal_loop(
 #[test]
 fn fixed_gains_track_an_ideal_plant_almost_exactly() {
     let mut m = AdaptiveFeedforward {
-        law: Law::Fixed.value(),
+        law: Law::Fixed,
         ..Default::default()
     };
     let mut max_e: f64 = 0.0;
@@ -335,7 +335,7 @@ fn mit_differential_converges_on_an_ideal_plant() {
 #[test]
 fn sign_sign_differential_moves_towards_theory_on_an_ideal_plant() {
     let mut m = AdaptiveFeedforward {
-        law: Law::SignSignDifferential.value(),
+        law: Law::SignSignDifferential,
         ..Default::default()
     };
     ideal_loop(&mut m, 200.0, |_, _| {});
@@ -367,58 +367,37 @@ fn state_is_the_whole_struct() {
     assert!(a.states().z_neg != 0.0);
 }
 
-fn expect_error(name: &str, edit: impl FnOnce(&mut AdaptiveFeedforward)) {
+/// Initialization refuses the edited parameters with a message naming every one of `names`.
+fn expect_error(names: &[&str], edit: impl FnOnce(&mut AdaptiveFeedforward)) {
     let mut m = AdaptiveFeedforward::default();
     edit(&mut m);
     match m.initialize(0.0, &mut NoLog) {
         Err(ModelError::Error(msg)) => {
-            assert!(
-                msg.contains(&format!("`{name}`")),
-                "{name}: message {msg:?}"
-            )
+            for name in names {
+                assert!(
+                    msg.contains(&format!("{name} = ")),
+                    "{name}: message {msg:?}"
+                )
+            }
         }
-        other => panic!("{name}: expected an error, got {other:?}"),
+        other => panic!("{names:?}: expected an error, got {other:?}"),
     }
 }
 
+/// Each parameter's own range is declared and enforced by the FMI layer (see
+/// `tests/declarations.rs`); what initialization checks are the relations between parameters.
 #[test]
-fn invalid_parameters_name_the_parameter() {
+fn parameter_relations_name_the_parameters() {
     assert!(AdaptiveFeedforward::default()
         .initialize(0.0, &mut NoLog)
         .is_ok());
-    expect_error("law", |m| m.law = 0);
-    expect_error("law", |m| m.law = 6);
-    expect_error("kp", |m| m.kp = -1.0);
-    expect_error("kp", |m| m.kp = f64::NAN);
-    expect_error("gamma_mit", |m| m.gamma_mit = -200.0);
-    expect_error("gamma_ss", |m| m.gamma_ss = f64::INFINITY);
-    expect_error("k_e", |m| m.k_e = 0.0);
-    expect_error("k_v", |m| m.k_v = -100.0);
-    expect_error("z_ff_pos_start", |m| m.z_ff_pos_start = -1.0);
-    expect_error("z_ff_neg_start", |m| m.z_ff_neg_start = f64::NAN);
-    expect_error("A_piston", |m| m.a_piston = 0.0);
-    expect_error("A_annulus", |m| m.a_annulus = -1e-3);
-    expect_error("A_annulus", |m| m.a_annulus = m.a_piston);
-    expect_error("Q_max", |m| m.q_max = 0.0);
-    expect_error("Q_max", |m| m.q_max = -1e-4);
-    expect_error("x_lo", |m| m.x_lo = 0.52);
-    expect_error("x_lo", |m| m.x_lo = 0.7);
-    expect_error("x_hi", |m| m.x_hi = f64::NAN);
-    expect_error("v_max", |m| m.v_max = 0.0);
-    expect_error("v_max", |m| m.v_max = f64::NAN);
+    expect_error(&["A_annulus", "A_piston"], |m| m.a_annulus = m.a_piston);
+    expect_error(&["x_lo", "x_hi"], |m| m.x_lo = 0.52);
+    expect_error(&["x_lo", "x_hi"], |m| m.x_lo = 0.7);
     // 0.04*A_piston/Q_max = 1.06 > 1 (limit Q_max/A_piston = 0.0377 m/s out).
-    expect_error("v_max", |m| m.v_max = 0.04);
+    expect_error(&["v_max"], |m| m.v_max = 0.04);
     // A smaller valve: 0.03*A_piston/Q_max = 0.03*26.507*40/30 = 1.06 > 1.
-    expect_error("v_max", |m| m.q_max = 30.0 / 60000.0);
-    expect_error("t_ramp", |m| m.t_ramp = -0.5);
-    expect_error("t_dwell", |m| m.t_dwell = -2.0);
-    expect_error("t_hold", |m| m.t_hold = f64::NAN);
-    expect_error("u_db_pos", |m| m.u_db_pos = 1.0);
-    expect_error("u_db_pos", |m| m.u_db_pos = -0.01);
-    expect_error("u_db_neg", |m| m.u_db_neg = -1.0);
-    expect_error("u_db_neg", |m| m.u_db_neg = 0.01);
-    expect_error("u_db_band", |m| m.u_db_band = -1e-3);
-    expect_error("u_db_band", |m| m.u_db_band = f64::NAN);
+    expect_error(&["v_max"], |m| m.q_max = 30.0 / 60000.0);
 }
 
 #[test]
@@ -429,6 +408,9 @@ fn boundary_parameters_are_accepted() {
         m.initialize(0.0, &mut NoLog)
     };
     assert!(ok(|m| m.u_db_pos = 0.0).is_ok());
+    assert!(ok(|m| m.u_db_pos = 1.0).is_ok());
+    assert!(ok(|m| m.u_db_neg = -1.0).is_ok());
+    assert!(ok(|m| m.k_e = 0.0).is_ok());
     assert!(ok(|m| m.u_db_neg = 0.0).is_ok());
     assert!(ok(|m| m.t_ramp = 0.0).is_ok());
     assert!(ok(|m| m.kp = 0.0).is_ok());
@@ -454,47 +436,10 @@ fn do_step_rejects_bad_steps() {
     assert_eq!(m, before);
 }
 
+/// The `ControlLaw` enumeration of the model description is the Rust enum `Law`.
 #[test]
-fn declarations_are_consistent() {
+fn control_law_enumeration_comes_from_the_enum() {
     let vars = AdaptiveFeedforward::variables();
-    let units = AdaptiveFeedforward::units();
-    let m = AdaptiveFeedforward::default();
-    let mut names: Vec<&str> = vars.iter().map(|v| v.name).collect();
-    names.sort_unstable();
-    let n = names.len();
-    names.dedup();
-    assert_eq!(names.len(), n, "duplicate variable names");
-    for v in &vars {
-        assert!(!v.description.is_empty(), "{}", v.name);
-        if let Some(u) = v.unit {
-            let unit = units.iter().find(|x| x.name == u);
-            assert!(unit.is_some(), "{}: unit {u} not declared", v.name);
-            if let Some(d) = v.display_unit {
-                assert!(
-                    unit.unwrap().display_units.iter().any(|x| x.name == d),
-                    "{}: display unit {d}",
-                    v.name
-                );
-            }
-        }
-        if let Access::Real(get, _) = v.access {
-            let start = get(&m);
-            assert!(start.is_finite(), "{}", v.name);
-            if let Some(lo) = v.min {
-                assert!(start >= lo, "{}: start {start} < min {lo}", v.name);
-            }
-            if let Some(hi) = v.max {
-                assert!(start <= hi, "{}: start {start} > max {hi}", v.name);
-            }
-        }
-        for d in v.depends_on {
-            let dep = vars
-                .iter()
-                .find(|x| x.name == *d)
-                .expect("dependency exists");
-            assert_eq!(dep.causality, Causality::Input, "{} -> {d}", v.name);
-        }
-    }
     let law = vars.iter().find(|v| v.name == "law").unwrap();
     match law.access {
         Access::Enumeration(ty, get, _) => {
@@ -510,29 +455,12 @@ fn declarations_are_consistent() {
                     "sign_sign_differential"
                 ]
             );
-            assert_eq!(get(&m), 4);
+            for l in Law::ALL {
+                assert_eq!(items[l.value() as usize - 1], l.name());
+            }
+            assert_eq!(get(&AdaptiveFeedforward::default()), 4);
         }
         _ => panic!("law is not an enumeration"),
-    }
-    for required in [
-        "x",
-        "u",
-        "x_ref",
-        "v_ref",
-        "e",
-        "u_ff",
-        "u_fb",
-        "z_ff_pos",
-        "z_ff_neg",
-        "k_ff_pos",
-        "k_ff_neg",
-        "A_piston",
-        "A_annulus",
-        "Q_max",
-        "x_ref_ext",
-        "v_ref_ext",
-    ] {
-        assert!(vars.iter().any(|v| v.name == required), "{required}");
     }
 }
 
@@ -560,7 +488,7 @@ fn model_description_is_derivable() {
 fn adaptive_laws_reach_the_theoretical_gains_on_an_ideal_plant() {
     for law in [Law::MitDifferential, Law::SignSignDifferential] {
         let mut m = AdaptiveFeedforward {
-            law: law.value(),
+            law,
             ..Default::default()
         };
         let (mut sum_first, mut n_first, mut sum_last, mut n_last) = (0.0, 0, 0.0, 0);

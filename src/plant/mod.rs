@@ -24,8 +24,11 @@ use params::{Derived, Params};
 use rhs::{Consts, Eval, Inputs, State};
 use serde::{Deserialize, Serialize};
 
-/// Largest communication step accepted by `do_step` [s] (larger steps: fmi2Discard by the layer).
-pub const MAX_COMMUNICATION_STEP: f64 = 1.0;
+/// The most substeps one communication step may take: 1e8, some 20 s of computing (a 1000 s
+/// step at the default h_int takes 3e6, about half a second; the longest step at the default
+/// h_int is 9.2 h). Longer steps answer fmi2Discard at once, so no step, whatever a forged FMU
+/// state holds, keeps `fmi2DoStep` busy for longer.
+pub const MAX_SUBSTEPS: f64 = 1e8;
 
 /// The outputs (all functions of the state only: no direct feedthrough).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -49,6 +52,35 @@ pub struct Outputs {
     pub q_out: f64,
     pub h: f64,
     pub m_g: f64,
+}
+
+impl Outputs {
+    /// Are all outputs finite numbers?
+    pub fn all_finite(&self) -> bool {
+        [
+            self.x,
+            self.v,
+            self.beta,
+            self.omega,
+            self.p_a2,
+            self.p_b2,
+            self.p_a1,
+            self.p_b1,
+            self.p_p,
+            self.p_load,
+            self.f_cyl,
+            self.u_s,
+            self.u_a,
+            self.u_b,
+            self.u_pc,
+            self.q_in,
+            self.q_out,
+            self.h,
+            self.m_g,
+        ]
+        .iter()
+        .all(|v| v.is_finite())
+    }
 }
 
 /// The raw inputs as set by the master (sanitised when used).
@@ -212,7 +244,19 @@ impl KnuckleCylinder {
                 "communication step must be > 0 and finite (got {h})"
             )));
         }
-        let n = (h / self.p.h_int - 1e-9).ceil().max(1.0) as usize;
+        let substeps = (h / self.p.h_int - 1e-9).ceil().max(1.0);
+        if substeps > MAX_SUBSTEPS {
+            return Err(ModelError::Discard(format!(
+                "communication step {} s would take {} substeps of h_int = {} s (at most {} per \
+                 call); use communication steps of at most {} s",
+                fmi::num(h),
+                fmi::num(substeps),
+                fmi::num(self.p.h_int),
+                fmi::num(MAX_SUBSTEPS),
+                fmi::num(MAX_SUBSTEPS * self.p.h_int)
+            )));
+        }
+        let n = substeps as usize;
         let hs = h / n as f64;
         let inp = self.inp.sanitised();
         let mut y = self.y;
@@ -225,72 +269,23 @@ impl KnuckleCylinder {
         for _ in 0..n {
             self.c.rk_step(&tab, &mut y, hs, &inp, &mut hint);
         }
+        let previous = (self.y, self.pc_hint, self.out);
         if y.iter().all(|v| v.is_finite()) {
             self.y = y;
             self.pc_hint = hint;
-            self.t += h;
             self.update_outputs();
-            Ok(())
-        } else {
-            Err(ModelError::Error(format!(
-                "numerical blow-up between t = {} s and t = {} s (non-finite state); state kept at the step start. Reduce h_int or check the parameters",
-                self.t,
-                self.t + h
-            )))
+            if self.out.all_finite() {
+                self.t += h;
+                return Ok(());
+            }
         }
+        (self.y, self.pc_hint, self.out) = previous;
+        Err(ModelError::Error(format!(
+            "numerical blow-up between t = {} s and t = {} s (non-finite state or outputs); state kept at the step start. Reduce h_int or check the parameters",
+            fmi::num(self.t),
+            fmi::num(self.t + h)
+        )))
     }
-}
-
-macro_rules! param {
-    ($name:literal, $f:ident, $unit:literal, $desc:literal) => {
-        Var::real(
-            $name,
-            $desc,
-            |m: &KnuckleCylinder| m.p.$f,
-            |m: &mut KnuckleCylinder, v| m.p.$f = v,
-        )
-        .parameter()
-        .unit($unit)
-    };
-}
-
-macro_rules! calc {
-    ($name:literal, $f:ident, $unit:literal, $desc:literal) => {
-        Var::real(
-            $name,
-            $desc,
-            |m: &KnuckleCylinder| m.d.$f,
-            |_: &mut KnuckleCylinder, _| {},
-        )
-        .calculated_parameter()
-        .unit($unit)
-    };
-}
-
-macro_rules! input {
-    ($name:literal, $f:ident, $unit:literal, $desc:literal) => {
-        Var::real(
-            $name,
-            $desc,
-            |m: &KnuckleCylinder| m.inp.$f,
-            |m: &mut KnuckleCylinder, v| m.inp.$f = v,
-        )
-        .input()
-        .unit($unit)
-    };
-}
-
-macro_rules! output {
-    ($name:literal, $f:ident, $unit:literal, $desc:literal) => {
-        Var::real(
-            $name,
-            $desc,
-            |m: &KnuckleCylinder| m.out.$f,
-            |_: &mut KnuckleCylinder, _| {},
-        )
-        .output()
-        .unit($unit)
-    };
 }
 
 impl Model for KnuckleCylinder {
@@ -302,7 +297,6 @@ impl Model for KnuckleCylinder {
             author: "knuckle-fmu developers",
             version: "0.1.0",
             default_experiment: (0.0, 1000.0, 1e-6, 1e-3),
-            max_communication_step: MAX_COMMUNICATION_STEP,
         }
     }
 
@@ -396,105 +390,104 @@ fn knuckle_units() -> Units {
     ])
 }
 
+/// The plant's variables, one line each. Parameter ranges: where the model is defined (a
+/// positive quantity gets a small positive minimum), bounded where a larger value is not a
+/// plausible loader crane; relations between parameters are checked in [`Params::validate`].
+#[rustfmt::skip]
 fn plant_variables() -> Vec<Var<KnuckleCylinder>> {
-    vec![
+    const PI: f64 = std::f64::consts::PI;
+    fmi::variables![KnuckleCylinder;
         // ---- inputs
-        input!("u", u, "1", "Spool command (after the controller's deadband compensation), saturated to [-1, 1] inside"),
-        input!("p_s", p_s, "Pa", "Supply pressure (gauge)").display_unit("bar"),
-        input!("F_ext", f_ext, "N", "External force on the rod, positive in extension direction").display_unit("kN"),
-        input!("M_ext", m_ext, "N.m", "External moment at the knuckle joint, positive counter-clockwise (increasing beta)").display_unit("kN.m"),
+        real u: input, "1", "Spool command (after the controller's deadband compensation), saturated to [-1, 1] inside" => inp.u;
+        real p_s: input, "Pa" / "bar", "Supply pressure (gauge)" => inp.p_s;
+        real F_ext: input, "N" / "kN", "External force on the rod, positive in extension direction" => inp.f_ext;
+        real M_ext: input, "N.m" / "kN.m", "External moment at the knuckle joint, positive counter-clockwise (increasing beta)" => inp.m_ext;
         // ---- outputs
-        output!("x", x, "m", "Cylinder stroke (0 = fully retracted)").display_unit("mm"),
-        output!("v", v, "m/s", "Cylinder velocity, positive = extension").display_unit("mm/s"),
-        output!("beta", beta, "rad", "Absolute knuckle-boom angle from +X, counter-clockwise").display_unit("deg"),
-        output!("omega", omega, "rad/s", "Knuckle-boom angular rate").display_unit("deg/s"),
-        output!("p_A", p_a2, "Pa", "Piston-side chamber pressure p_A2").display_unit("bar"),
-        output!("p_B", p_b2, "Pa", "Rod-side chamber pressure p_B2").display_unit("bar"),
-        output!("p_A1", p_a1, "Pa", "Line pressure A1 (valve port A, upstream of CBV a)").display_unit("bar"),
-        output!("p_B1", p_b1, "Pa", "Line pressure B1 (valve port B, upstream of CBV b)").display_unit("bar"),
-        output!("p_P", p_p, "Pa", "Pressure between compensator and metering orifice").display_unit("bar"),
-        output!("p_load", p_load, "Pa", "Load-sensing pressure (p_A1 if u_s >= 0 else p_B1)").display_unit("bar"),
-        output!("F_cyl", f_cyl, "N", "Net cylinder force on the rod pin (pressures, friction, end stops, F_ext)").display_unit("kN"),
-        output!("u_s", u_s, "1", "Spool position (first-order lag of u)"),
-        output!("u_cbv_a", u_a, "1", "Opening of counterbalance valve a (piston side)"),
-        output!("u_cbv_b", u_b, "1", "Opening of counterbalance valve b (rod side)"),
-        output!("u_pc", u_pc, "1", "Pressure compensator opening"),
-        output!("Q_in", q_in, "m3/s", "Meter-in flow through the compensator (P->A or P->B)").display_unit("L/min"),
-        output!("Q_out", q_out, "m3/s", "Meter-out flow to tank (B->T or A->T)").display_unit("L/min"),
-        output!("h_arm", h, "m", "Moment arm h = dL/dbeta of the cylinder about the knuckle joint").display_unit("mm"),
-        output!("M_g", m_g, "N.m", "Gravity moment of the knuckle boom about the joint").display_unit("kN.m"),
+        real x: output, "m" / "mm", "Cylinder stroke (0 = fully retracted)" => out.x;
+        real v: output, "m/s" / "mm/s", "Cylinder velocity, positive = extension" => out.v;
+        real beta: output, "rad" / "deg", "Absolute knuckle-boom angle from +X, counter-clockwise" => out.beta;
+        real omega: output, "rad/s" / "deg/s", "Knuckle-boom angular rate" => out.omega;
+        real p_A: output, "Pa" / "bar", "Piston-side chamber pressure p_A2" => out.p_a2;
+        real p_B: output, "Pa" / "bar", "Rod-side chamber pressure p_B2" => out.p_b2;
+        real p_A1: output, "Pa" / "bar", "Line pressure A1 (valve port A, upstream of CBV a)" => out.p_a1;
+        real p_B1: output, "Pa" / "bar", "Line pressure B1 (valve port B, upstream of CBV b)" => out.p_b1;
+        real p_P: output, "Pa" / "bar", "Pressure between compensator and metering orifice" => out.p_p;
+        real p_load: output, "Pa" / "bar", "Load-sensing pressure (p_A1 if u_s >= 0 else p_B1)" => out.p_load;
+        real F_cyl: output, "N" / "kN", "Net cylinder force on the rod pin (pressures, friction, end stops, F_ext)" => out.f_cyl;
+        real u_s: output, "1", "Spool position (first-order lag of u)" => out.u_s;
+        real u_cbv_a: output, "1", "Opening of counterbalance valve a (piston side)" => out.u_a;
+        real u_cbv_b: output, "1", "Opening of counterbalance valve b (rod side)" => out.u_b;
+        real u_pc: output, "1", "Pressure compensator opening" => out.u_pc;
+        real Q_in: output, "m3/s" / "L/min", "Meter-in flow through the compensator (P->A or P->B)" => out.q_in;
+        real Q_out: output, "m3/s" / "L/min", "Meter-out flow to tank (B->T or A->T)" => out.q_out;
+        real h_arm: output, "m" / "mm", "Moment arm h = dL/dbeta of the cylinder about the knuckle joint" => out.h;
+        real M_g: output, "N.m" / "kN.m", "Gravity moment of the knuckle boom about the joint" => out.m_g;
         // ---- parameters: mechanics and geometry (§2.1)
-        param!("m_k", m_k, "kg", "Knuckle-boom mass (paper Table 2)"),
-        param!("I_cm", i_cm, "kg.m2", "Knuckle-boom inertia about its centre of mass (paper Table 2)"),
-        param!("r_c", r_c, "m", "Distance joint K to centre of mass along the boom axis").display_unit("mm"),
-        param!("delta_c", delta_c, "rad", "Angle of the centre of mass off the boom axis").display_unit("deg"),
-        param!("g", g, "m/s2", "Gravitational acceleration"),
-        param!("theta1", theta1, "rad", "Main-boom inclination (held fixed)").display_unit("deg"),
-        param!("r_b", r_b, "m", "Distance joint K to cylinder base pin B").display_unit("mm"),
-        param!("alpha_B", alpha_b, "rad", "Angle of base pin B in the main-boom frame").display_unit("deg"),
-        param!("r_r", r_r, "m", "Distance joint K to rod pin R").display_unit("mm"),
-        param!("gamma_R", gamma_r, "rad", "Angle of rod pin R relative to the knuckle-boom axis").display_unit("deg"),
-        param!("L_min", l_min, "m", "Pin-to-pin length of the fully retracted cylinder").display_unit("mm"),
-        param!("stroke", stroke, "m", "Cylinder stroke s").display_unit("mm"),
-        param!("c_j", c_j, "N.m.s/rad", "Joint viscous damping"),
+        real m_k: parameter, "kg", min 1.0, max 1e5, "Knuckle-boom mass (paper Table 2)" => p.m_k;
+        real I_cm: parameter, "kg.m2", min 0.0, max 1e6, "Knuckle-boom inertia about its centre of mass (paper Table 2)" => p.i_cm;
+        real r_c: parameter, "m" / "mm", min 0.0, max 20.0, "Distance joint K to centre of mass along the boom axis" => p.r_c;
+        real delta_c: parameter, "rad" / "deg", min -PI, max PI, "Angle of the centre of mass off the boom axis" => p.delta_c;
+        real g: parameter, "m/s2", min 0.0, max 20.0, "Gravitational acceleration" => p.g;
+        real theta1: parameter, "rad" / "deg", min -PI, max PI, "Main-boom inclination (held fixed)" => p.theta1;
+        real r_b: parameter, "m" / "mm", min 0.01, max 20.0, "Distance joint K to cylinder base pin B" => p.r_b;
+        real alpha_B: parameter, "rad" / "deg", min -2.0 * PI, max 2.0 * PI, "Angle of base pin B in the main-boom frame" => p.alpha_b;
+        real r_r: parameter, "m" / "mm", min 0.01, max 20.0, "Distance joint K to rod pin R" => p.r_r;
+        real gamma_R: parameter, "rad" / "deg", min -2.0 * PI, max 2.0 * PI, "Angle of rod pin R relative to the knuckle-boom axis" => p.gamma_r;
+        real L_min: parameter, "m" / "mm", min 0.01, max 50.0, "Pin-to-pin length of the fully retracted cylinder" => p.l_min;
+        real stroke: parameter, "m" / "mm", min 0.01, max 10.0, "Cylinder stroke s" => p.stroke;
+        real c_j: parameter, "N.m.s/rad", min 0.0, max 1e9, "Joint viscous damping" => p.c_j;
         // ---- cylinder (§2.2)
-        param!("D_p", d_p, "m", "Piston diameter (paper Table 1)").display_unit("mm"),
-        param!("D_r", d_r, "m", "Rod diameter (paper Table 1)").display_unit("mm"),
-        param!("V_A0", v_a0, "m3", "Dead volume of chamber A (CBV block to piston)").display_unit("L"),
-        param!("V_B0", v_b0, "m3", "Dead volume of chamber B (CBV block to piston)").display_unit("L"),
-        param!("F_c", f_c, "N", "Coulomb seal friction (tanh-regularised)").display_unit("kN"),
-        param!("v_s", v_s, "m/s", "Friction tanh regularisation velocity").display_unit("mm/s"),
-        param!("b_v", b_v, "N.s/m", "Viscous cylinder friction"),
-        param!("k_es", k_es, "N/m", "End-stop penalty stiffness").display_unit("kN/mm"),
-        param!("c_es", c_es, "N.s/m", "End-stop penalty damping"),
-        param!("G_int", g_int, "m3/(s.Pa)", "Internal (cross-piston) leakage conductance"),
+        real D_p: parameter, "m" / "mm", min 1e-3, max 2.0, "Piston diameter (paper Table 1)" => p.d_p;
+        real D_r: parameter, "m" / "mm", min 1e-3, max 2.0, "Rod diameter (paper Table 1)" => p.d_r;
+        real V_A0: parameter, "m3" / "L", min 1e-7, max 1.0, "Dead volume of chamber A (CBV block to piston)" => p.v_a0;
+        real V_B0: parameter, "m3" / "L", min 1e-7, max 1.0, "Dead volume of chamber B (CBV block to piston)" => p.v_b0;
+        real F_c: parameter, "N" / "kN", min 0.0, max 1e7, "Coulomb seal friction (tanh-regularised)" => p.f_c;
+        real v_s: parameter, "m/s" / "mm/s", min 1e-6, max 1.0, "Friction tanh regularisation velocity" => p.v_s;
+        real b_v: parameter, "N.s/m", min 0.0, max 1e9, "Viscous cylinder friction" => p.b_v;
+        real k_es: parameter, "N/m" / "kN/mm", min 0.0, max 1e12, "End-stop penalty stiffness" => p.k_es;
+        real c_es: parameter, "N.s/m", min 0.0, max 1e10, "End-stop penalty damping" => p.c_es;
+        real G_int: parameter, "m3/(s.Pa)", min 0.0, max 1e-6, "Internal (cross-piston) leakage conductance" => p.g_int;
         // ---- fluid and volumes (§2.3)
-        param!("beta_c", beta_c, "Pa", "Bulk modulus used for the cylinder chambers").display_unit("bar"),
-        param!("beta_h", beta_h, "Pa", "Effective bulk modulus of the lines (oil + hose)").display_unit("bar"),
-        param!("V_A1", v_a1, "m3", "Volume of line A1 (valve to CBV block)").display_unit("L"),
-        param!("V_B1", v_b1, "m3", "Volume of line B1 (valve to CBV block)").display_unit("L"),
-        param!("p_lam", p_lam, "Pa", "Laminar-transition pressure of the orifice regularisation").display_unit("bar"),
-        param!("p_min", p_min, "Pa", "Lowest allowed pressure (cavitation guard)").display_unit("bar"),
+        real beta_c: parameter, "Pa" / "bar", min 1e6, max 1e10, "Bulk modulus used for the cylinder chambers" => p.beta_c;
+        real beta_h: parameter, "Pa" / "bar", min 1e6, max 1e10, "Effective bulk modulus of the lines (oil + hose)" => p.beta_h;
+        real V_A1: parameter, "m3" / "L", min 1e-7, max 1.0, "Volume of line A1 (valve to CBV block)" => p.v_a1;
+        real V_B1: parameter, "m3" / "L", min 1e-7, max 1.0, "Volume of line B1 (valve to CBV block)" => p.v_b1;
+        real p_lam: parameter, "Pa" / "bar", min 1.0, max 1e7, "Laminar-transition pressure of the orifice regularisation" => p.p_lam;
+        real p_min: parameter, "Pa" / "bar", min -1e5, max 1e6, "Lowest allowed pressure (cavitation guard)" => p.p_min;
         // ---- supply, compensator, directional valve (§2.4)
-        param!("Q_max", q_max, "m3/s", "Nominal valve flow at full spool and p_set metering drop (paper Table 1)").display_unit("L/min"),
-        param!("p_set", p_set, "Pa", "Compensator spring setting (metering pressure drop)").display_unit("bar"),
-        param!("dp_pc", dp_pc, "Pa", "Compensator regulation range, closed to open").display_unit("bar"),
-        param!("k_pc", k_pc, "m3/(s.Pa0.5)", "Flow coefficient of the fully open compensator"),
-        param!("k_BT", k_bt, "m3/(s.Pa0.5)", "Meter-out flow coefficient B->T at full spool"),
-        param!("k_AT", k_at, "m3/(s.Pa0.5)", "Meter-out flow coefficient A->T at full spool"),
-        param!("tau_s", tau_s, "s", "Spool time constant (first-order lag)").display_unit("ms"),
-        param!("G_bl", g_bl, "m3/(s.Pa)", "Laminar bleed conductance A1->T and B1->T"),
-        param!("K_out", k_out, "1", "Plant flow-gain factor on k_PA (out-stroke), uncertainty knob (§7)"),
-        param!("K_in", k_in, "1", "Plant flow-gain factor on k_PB (in-stroke), uncertainty knob (§7)"),
-        param!("u_db_pos_pl", u_db_pos_pl, "1", "Plant spool deadband, positive side u+_pl in [0, 1)"),
-        param!("u_db_neg_pl", u_db_neg_pl, "1", "Plant spool deadband, negative side u-_pl in (-1, 0]"),
+        real Q_max: parameter, "m3/s" / "L/min", min 1e-6, max 1.0, "Nominal valve flow at full spool and p_set metering drop (paper Table 1)" => p.q_max;
+        real p_set: parameter, "Pa" / "bar", min 1e3, max 1e8, "Compensator spring setting (metering pressure drop)" => p.p_set;
+        real dp_pc: parameter, "Pa" / "bar", min 1e2, max 1e8, "Compensator regulation range, closed to open" => p.dp_pc;
+        real k_pc: parameter, "m3/(s.Pa0.5)", min 1e-10, max 1e-2, "Flow coefficient of the fully open compensator" => p.k_pc;
+        real k_BT: parameter, "m3/(s.Pa0.5)", min 0.0, max 1e-2, "Meter-out flow coefficient B->T at full spool" => p.k_bt;
+        real k_AT: parameter, "m3/(s.Pa0.5)", min 0.0, max 1e-2, "Meter-out flow coefficient A->T at full spool" => p.k_at;
+        real tau_s: parameter, "s" / "ms", min 1e-4, max 10.0, "Spool time constant (first-order lag)" => p.tau_s;
+        real G_bl: parameter, "m3/(s.Pa)", min 0.0, max 1e-6, "Laminar bleed conductance A1->T and B1->T" => p.g_bl;
+        real K_out: parameter, "1", min 0.0, max 10.0, "Plant flow-gain factor on k_PA (out-stroke), uncertainty knob (§7)" => p.k_out;
+        real K_in: parameter, "1", min 0.0, max 10.0, "Plant flow-gain factor on k_PB (in-stroke), uncertainty knob (§7)" => p.k_in;
+        real u_db_pos_pl: parameter, "1", min 0.0, max 0.99, "Plant spool deadband, positive side u+_pl in [0, 1)" => p.u_db_pos_pl;
+        real u_db_neg_pl: parameter, "1", min -0.99, max 0.0, "Plant spool deadband, negative side u-_pl in (-1, 0]" => p.u_db_neg_pl;
         // ---- counterbalance valves (§2.5)
-        param!("psi", psi, "1", "CBV pilot area ratio"),
-        param!("p_cr_a", p_cr_a, "Pa", "Crack pressure of CBV a (piston side)").display_unit("bar"),
-        param!("p_cr_b", p_cr_b, "Pa", "Crack pressure of CBV b (rod side)").display_unit("bar"),
-        param!("dp_cb", dp_cb, "Pa", "CBV pressure from cracked to fully open").display_unit("bar"),
-        param!("tau_cb", tau_cb, "s", "CBV opening time constant").display_unit("ms"),
-        param!("k_cb", k_cb, "m3/(s.Pa0.5)", "Flow coefficient of the fully open CBV relief path"),
-        param!("k_ch", k_ch, "m3/(s.Pa0.5)", "Flow coefficient of the fully open CBV check path"),
-        param!("p_ch", p_ch, "Pa", "Check-valve cracking pressure").display_unit("bar"),
-        param!("dp_ch", dp_ch, "Pa", "Check-valve opening range").display_unit("bar"),
+        real psi: parameter, "1", min 0.0, max 100.0, "CBV pilot area ratio" => p.psi;
+        real p_cr_a: parameter, "Pa" / "bar", min 0.0, max 1e8, "Crack pressure of CBV a (piston side)" => p.p_cr_a;
+        real p_cr_b: parameter, "Pa" / "bar", min 0.0, max 1e8, "Crack pressure of CBV b (rod side)" => p.p_cr_b;
+        real dp_cb: parameter, "Pa" / "bar", min 1e3, max 1e8, "CBV pressure from cracked to fully open" => p.dp_cb;
+        real tau_cb: parameter, "s" / "ms", min 1e-4, max 10.0, "CBV opening time constant" => p.tau_cb;
+        real k_cb: parameter, "m3/(s.Pa0.5)", min 0.0, max 1e-2, "Flow coefficient of the fully open CBV relief path" => p.k_cb;
+        real k_ch: parameter, "m3/(s.Pa0.5)", min 0.0, max 1e-2, "Flow coefficient of the fully open CBV check path" => p.k_ch;
+        real p_ch: parameter, "Pa" / "bar", min 0.0, max 1e7, "Check-valve cracking pressure" => p.p_ch;
+        real dp_ch: parameter, "Pa" / "bar", min 1e2, max 1e7, "Check-valve opening range" => p.dp_ch;
         // ---- initial state and numerics
-        param!("x0", x0, "m", "Initial stroke (static equilibrium)").display_unit("mm"),
-        param!("p_hold0", p_hold0, "Pa", "Initial pressure of the non-holding chamber").display_unit("bar"),
-        param!("h_int", h_int, "s", "Internal integration step (communication steps are split into equal substeps <= h_int). Stability limit on this plant: ~5.6e-4 s with integrator 1, ~2.9e-4 s with integrator 2 (RK4)").display_unit("ms"),
-        Var::integer(
-            "integrator",
-            "Integrator: 1 = order-3 4-stage Runge-Kutta with extended real stability (default, h_int 1/3 ms), 2 = classic RK4 (use h_int <= 0.25 ms)",
-            |m: &KnuckleCylinder| m.p.integrator,
-            |m: &mut KnuckleCylinder, v| m.p.integrator = v,
-        )
-        .parameter(),
+        real x0: parameter, "m" / "mm", min 0.0, max 10.0, "Initial stroke (static equilibrium)" => p.x0;
+        real p_hold0: parameter, "Pa" / "bar", min 0.0, max 1e8, "Initial pressure of the non-holding chamber" => p.p_hold0;
+        real h_int: parameter, "s" / "ms", min 1e-6, max 1e-3, "Internal integration step (communication steps are split into equal substeps <= h_int). Stability limit on this plant: ~5.6e-4 s with integrator 1, ~2.9e-4 s with integrator 2 (RK4)" => p.h_int;
+        integer integrator: parameter, min 1, max 2, "Integrator: 1 = order-3 4-stage Runge-Kutta with extended real stability (default, h_int 1/3 ms), 2 = classic RK4 (use h_int <= 0.25 ms)" => p.integrator;
         // ---- calculated parameters
-        calc!("A", a, "m2", "Piston area pi D_p^2/4"),
-        calc!("A_a", a_a, "m2", "Annulus area pi (D_p^2 - D_r^2)/4"),
-        calc!("phi", phi, "1", "Area ratio A_a/A"),
-        calc!("I_K", i_k, "kg.m2", "Inertia about the knuckle joint I_cm + m_k r_c^2"),
-        calc!("k_PA", k_pa, "m3/(s.Pa0.5)", "Meter-in flow coefficient k_PA = k_PB = Q_max/sqrt(p_set)"),
-        calc!("beta0", beta0, "rad", "Initial knuckle angle from the inverse kinematics at x0").display_unit("deg"),
+        real A: calculated_parameter, "m2", "Piston area pi D_p^2/4" => d.a;
+        real A_a: calculated_parameter, "m2", "Annulus area pi (D_p^2 - D_r^2)/4" => d.a_a;
+        real phi: calculated_parameter, "1", "Area ratio A_a/A" => d.phi;
+        real I_K: calculated_parameter, "kg.m2", "Inertia about the knuckle joint I_cm + m_k r_c^2" => d.i_k;
+        real k_PA: calculated_parameter, "m3/(s.Pa0.5)", "Meter-in flow coefficient k_PA = k_PB = Q_max/sqrt(p_set)" => d.k_pa;
+        real beta0: calculated_parameter, "rad" / "deg", "Initial knuckle angle from the inverse kinematics at x0" => d.beta0;
     ]
 }

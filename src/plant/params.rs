@@ -2,6 +2,7 @@
 //!
 //! All values are SI (angles in rad, pressures in Pa gauge, flows in m3/s).
 
+use fmi::num;
 use serde::{Deserialize, Serialize};
 
 /// Every user-settable parameter of the plant (one field per FMU parameter).
@@ -73,7 +74,7 @@ pub struct Params {
 /// Integrator 1: the order-3, 4-stage extended-stability Runge-Kutta method
 /// ([`super::rhs::Tableau::RKX3`]), stable on this plant up to h_int ~ 5.6e-4 s.
 pub const INTEGRATOR_RKX3: i32 = 1;
-/// Integrator 2: classic RK4 ([`super::rhs::Tableau::RK4`]), stable up to h_int ~ 2.9e-4 s.
+/// Integrator 2: classic RK4 ([`super::rhs::Tableau::RK4`]), stable on this plant up to h_int ~ 2.9e-4 s.
 pub const INTEGRATOR_RK4: i32 = 2;
 
 /// Default internal step [s] of the default integrator (RKX3): 1/3 ms, i.e. 3 substeps per 1 ms
@@ -103,8 +104,8 @@ impl Default for Params {
             l_min: 1.42,
             stroke: 0.60,
             c_j: 0.0,
-            d_p: 0.15,
-            d_r: 0.10,
+            d_p: crate::crane::D_PISTON,
+            d_r: crate::crane::D_ROD,
             v_a0: 0.3e-3,
             v_b0: 0.3e-3,
             f_c: 1000.0,
@@ -119,7 +120,7 @@ impl Default for Params {
             v_b1: 0.6e-3,
             p_lam: 1e5,
             p_min: 0.0,
-            q_max: 40.0e-3 / 60.0,
+            q_max: crate::crane::Q_MAX,
             p_set: 10e5,
             dp_pc: 3e5,
             k_pc: 1.0e-6,
@@ -182,155 +183,30 @@ impl Params {
         }
     }
 
-    /// Check every parameter; the error message names the offending parameter.
+    /// Check the relations between parameters; the message names the parameters involved. Each
+    /// parameter's own range is declared with it (`plant_variables` in `mod.rs`) and enforced
+    /// by the FMI layer on every set.
     pub fn validate(&self) -> Result<(), String> {
         let p = self;
-        // (name, value) of every parameter, for the finiteness check.
-        let all: [(&str, f64); 53] = [
-            ("m_k", p.m_k),
-            ("I_cm", p.i_cm),
-            ("r_c", p.r_c),
-            ("delta_c", p.delta_c),
-            ("g", p.g),
-            ("theta1", p.theta1),
-            ("r_b", p.r_b),
-            ("alpha_B", p.alpha_b),
-            ("r_r", p.r_r),
-            ("gamma_R", p.gamma_r),
-            ("L_min", p.l_min),
-            ("stroke", p.stroke),
-            ("c_j", p.c_j),
-            ("D_p", p.d_p),
-            ("D_r", p.d_r),
-            ("V_A0", p.v_a0),
-            ("V_B0", p.v_b0),
-            ("F_c", p.f_c),
-            ("v_s", p.v_s),
-            ("b_v", p.b_v),
-            ("k_es", p.k_es),
-            ("c_es", p.c_es),
-            ("G_int", p.g_int),
-            ("beta_c", p.beta_c),
-            ("beta_h", p.beta_h),
-            ("V_A1", p.v_a1),
-            ("V_B1", p.v_b1),
-            ("p_lam", p.p_lam),
-            ("p_min", p.p_min),
-            ("Q_max", p.q_max),
-            ("p_set", p.p_set),
-            ("dp_pc", p.dp_pc),
-            ("k_pc", p.k_pc),
-            ("k_BT", p.k_bt),
-            ("k_AT", p.k_at),
-            ("tau_s", p.tau_s),
-            ("G_bl", p.g_bl),
-            ("K_out", p.k_out),
-            ("K_in", p.k_in),
-            ("u_db_pos_pl", p.u_db_pos_pl),
-            ("u_db_neg_pl", p.u_db_neg_pl),
-            ("psi", p.psi),
-            ("p_cr_a", p.p_cr_a),
-            ("p_cr_b", p.p_cr_b),
-            ("dp_cb", p.dp_cb),
-            ("tau_cb", p.tau_cb),
-            ("k_cb", p.k_cb),
-            ("k_ch", p.k_ch),
-            ("p_ch", p.p_ch),
-            ("dp_ch", p.dp_ch),
-            ("x0", p.x0),
-            ("p_hold0", p.p_hold0),
-            ("h_int", p.h_int),
-        ];
-        for (name, v) in all {
-            if !v.is_finite() {
-                return Err(format!("parameter {name} must be finite (got {v})"));
-            }
-        }
-        let positive: [(&str, f64); 23] = [
-            ("m_k", p.m_k),
-            ("r_b", p.r_b),
-            ("r_r", p.r_r),
-            ("L_min", p.l_min),
-            ("stroke", p.stroke),
-            ("D_p", p.d_p),
-            ("D_r", p.d_r),
-            ("V_A0", p.v_a0),
-            ("V_B0", p.v_b0),
-            ("v_s", p.v_s),
-            ("beta_c", p.beta_c),
-            ("beta_h", p.beta_h),
-            ("V_A1", p.v_a1),
-            ("V_B1", p.v_b1),
-            ("p_lam", p.p_lam),
-            ("Q_max", p.q_max),
-            ("p_set", p.p_set),
-            ("dp_pc", p.dp_pc),
-            ("k_pc", p.k_pc),
-            ("tau_s", p.tau_s),
-            ("dp_cb", p.dp_cb),
-            ("tau_cb", p.tau_cb),
-            ("dp_ch", p.dp_ch),
-        ];
-        for (name, v) in positive {
-            if v <= 0.0 {
-                return Err(format!("parameter {name} must be > 0 (got {v})"));
-            }
-        }
-        let non_negative: [(&str, f64); 20] = [
-            ("I_cm", p.i_cm),
-            ("r_c", p.r_c),
-            ("g", p.g),
-            ("c_j", p.c_j),
-            ("F_c", p.f_c),
-            ("b_v", p.b_v),
-            ("k_es", p.k_es),
-            ("c_es", p.c_es),
-            ("G_int", p.g_int),
-            ("k_BT", p.k_bt),
-            ("k_AT", p.k_at),
-            ("G_bl", p.g_bl),
-            ("K_out", p.k_out),
-            ("K_in", p.k_in),
-            ("psi", p.psi),
-            ("p_cr_a", p.p_cr_a),
-            ("p_cr_b", p.p_cr_b),
-            ("k_cb", p.k_cb),
-            ("k_ch", p.k_ch),
-            ("p_ch", p.p_ch),
-        ];
-        for (name, v) in non_negative {
-            if v < 0.0 {
-                return Err(format!("parameter {name} must be >= 0 (got {v})"));
-            }
-        }
         if p.d_r >= p.d_p {
             return Err(format!(
-                "parameter D_r ({}) must be smaller than D_p ({})",
-                p.d_r, p.d_p
+                "parameter D_r = {} m must be smaller than D_p = {} m",
+                num(p.d_r),
+                num(p.d_p)
             ));
         }
         if p.dp_pc > p.p_set {
             return Err(format!(
-                "parameter dp_pc ({}) must not exceed p_set ({})",
-                p.dp_pc, p.p_set
+                "parameter dp_pc = {} Pa must not exceed p_set = {} Pa",
+                num(p.dp_pc),
+                num(p.p_set)
             ));
         }
-        if !(0.0..1.0).contains(&p.u_db_pos_pl) {
+        if p.x0 > p.stroke {
             return Err(format!(
-                "parameter u_db_pos_pl must be in [0, 1) (got {})",
-                p.u_db_pos_pl
-            ));
-        }
-        if !(p.u_db_neg_pl > -1.0 && p.u_db_neg_pl <= 0.0) {
-            return Err(format!(
-                "parameter u_db_neg_pl must be in (-1, 0] (got {})",
-                p.u_db_neg_pl
-            ));
-        }
-        if !(0.0..=p.stroke).contains(&p.x0) {
-            return Err(format!(
-                "parameter x0 ({}) must lie in [0, stroke = {}]",
-                p.x0, p.stroke
+                "parameter x0 = {} m must not exceed stroke = {} m",
+                num(p.x0),
+                num(p.stroke)
             ));
         }
         // The linkage must reach every pin distance of the stroke with phi strictly in (0, pi).
@@ -338,34 +214,24 @@ impl Params {
         let l_hi = p.r_b + p.r_r;
         if p.l_min <= l_lo {
             return Err(format!(
-                "parameter L_min ({}) must exceed |r_b - r_r| = {l_lo} (linkage cannot retract that far)",
-                p.l_min
+                "parameter L_min = {} m must exceed |r_b - r_r| = {} m (the linkage cannot retract that far)",
+                num(p.l_min),
+                num(l_lo)
             ));
         }
         if p.l_min + p.stroke >= l_hi {
             return Err(format!(
-                "parameter stroke ({}) too long: L_min + stroke must be below r_b + r_r = {l_hi}",
-                p.stroke
-            ));
-        }
-        // The lower bound keeps a 1 s communication step below 1e6 substeps (a fraction of a
-        // second): no step can hang the importer.
-        if !(1e-6..=1e-3).contains(&p.h_int) {
-            return Err(format!(
-                "parameter h_int must be in [1e-6, 1e-3] s (got {}); RK4 is unstable above ~3.3e-4 s",
-                p.h_int
-            ));
-        }
-        if p.integrator != INTEGRATOR_RKX3 && p.integrator != INTEGRATOR_RK4 {
-            return Err(format!(
-                "parameter integrator must be {INTEGRATOR_RKX3} (RKX3) or {INTEGRATOR_RK4} (RK4) (got {})",
-                p.integrator
+                "parameter stroke = {} m is too long: L_min + stroke = {} m must be below r_b + r_r = {} m",
+                num(p.stroke),
+                num(p.l_min + p.stroke),
+                num(l_hi)
             ));
         }
         if p.p_hold0 < p.p_min {
             return Err(format!(
-                "parameter p_hold0 ({}) must be >= p_min ({})",
-                p.p_hold0, p.p_min
+                "parameter p_hold0 = {} Pa must not be below p_min = {} Pa",
+                num(p.p_hold0),
+                num(p.p_min)
             ));
         }
         Ok(())

@@ -17,6 +17,9 @@ pub struct Ref {
     pub time: f64,
     pub start: f64,
     pub stop: Option<f64>,
+    /// fmi2SetupExperiment succeeded (without it fmi2EnterInitializationMode answers
+    /// fmi2Warning).
+    pub setup: bool,
 }
 
 impl Ref {
@@ -26,6 +29,7 @@ impl Ref {
             time: 0.0,
             start: 0.0,
             stop: None,
+            setup: false,
         }
     }
 }
@@ -40,6 +44,7 @@ impl Default for Ref {
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Exp {
     Ok,
+    Warning,
     Error,
     Discard,
     OkOrDiscard,
@@ -223,6 +228,7 @@ impl Driver {
         }
         let fits = match o.exp {
             Exp::Ok => o.status == OK,
+            Exp::Warning => o.status == WARNING,
             Exp::Error => o.status == ERROR,
             Exp::Discard => o.status == DISCARD,
             Exp::OkOrDiscard => o.status == OK || o.status == DISCARD,
@@ -252,6 +258,7 @@ impl Driver {
                 self.r.start = start;
                 self.r.time = start;
                 self.r.stop = stop;
+                self.r.setup = true;
             }
             Effect::Enter => self.r.state = State::InitializationMode,
             Effect::Exit => {
@@ -438,7 +445,8 @@ impl Driver {
                     }
                 }
                 F::EnterInitializationMode => {
-                    out((api.enter_initialization_mode)(c), Exp::Ok, Effect::Enter)
+                    let exp = if self.r.setup { Exp::Ok } else { Exp::Warning };
+                    out((api.enter_initialization_mode)(c), exp, Effect::Enter)
                 }
                 F::ExitInitializationMode => {
                     out((api.exit_initialization_mode)(c), Exp::Ok, Effect::Exit)
@@ -839,6 +847,13 @@ impl Driver {
                             3 => (t, f64::INFINITY, Exp::Error),
                             4 => (t + 1.0, h0, Exp::Error),
                             5 => (f64::NAN, h0, Exp::Error),
+                            // A step of 11.6 days: the sampled controller takes one sample; the
+                            // plant would need 3e9 substeps (more than its 1e8 per call) and
+                            // discards it at once.
+                            _ if self.fmu.id == CONTROLLER => {
+                                let s = (api.do_step)(c, t, 1e6, 1);
+                                return out(s, Exp::Ok, Effect::Step(1e6));
+                            }
                             _ => (t, 1e6, Exp::Discard),
                         };
                         out((api.do_step)(c, tt, h, 1), exp, Effect::None)
