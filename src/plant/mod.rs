@@ -204,7 +204,7 @@ impl KnuckleCylinder {
         };
     }
 
-    /// Advance by `h` without the FMI bookkeeping (n equal RK4 substeps, inputs held).
+    /// Advance by `h` without the FMI bookkeeping (n equal integrator substeps, inputs held).
     /// On a non-finite state the previous state is kept and an error returned.
     pub fn advance(&mut self, h: f64) -> Result<(), ModelError> {
         if !(h > 0.0 && h.is_finite()) {

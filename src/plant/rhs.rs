@@ -1,8 +1,9 @@
 //! The plant equations of `plant-model.md` §4 as a fast, allocation-free right-hand side.
 //!
-//! Every constant the RHS needs is precomputed once in [`Consts::new`]. The RHS uses one
-//! `sin_cos`, one `exp` (tanh friction), a closed-form-started Newton solve of the compensator
-//! cubic and a few square roots; no loops other than the (normally 2-3 step) Newton iteration.
+//! Every constant the RHS needs is precomputed once in [`Consts::new`]. The RHS uses no
+//! trigonometry (cos(β + δ_c) from cos φ and sin φ), one `exp` (tanh friction), one division
+//! for six reciprocals, the compensator solve (closed form, a warm-started chord step or
+//! bracketed Halley steps) and a few square roots.
 
 use super::params::Params;
 use serde::{Deserialize, Serialize};
@@ -38,7 +39,8 @@ pub struct Tableau {
 }
 
 impl Tableau {
-    /// Classic RK4 (order 4); real stability interval [-2.785, 0].
+    /// Classic RK4 (order 4); real stability interval [-2.785, 0]: stable on this plant up to
+    /// h_int ~ 2.9e-4 s (measured on the nominal closed loop).
     pub const RK4: Tableau = Tableau {
         c: [0.0, 0.5, 0.5, 1.0],
         b: [1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0],
@@ -46,9 +48,10 @@ impl Tableau {
     /// Order-3, 4-stage method with extended real stability: c = (0, 0.3, c3, 1), b from the
     /// four order-3 conditions, c3 chosen so that R(z) has z^4 coefficient 0.02 instead of
     /// RK4's 1/24. Real stability interval [-5.42, 0] (RK4: -2.785), i.e. twice RK4's step on
-    /// this plant, whose fast modes are real and decaying (spectral radius <= 9.6e3 1/s measured
-    /// along the nominal cycle). On the imaginary axis |R(iy)|^2 = 1 - 0.0467 y^4 + ...: stable
-    /// and only slightly dissipative for the oscillatory modes (|omega h| <= 0.05 here).
+    /// this plant, whose fast modes are real and decaying: stable up to h_int ~ 5.6e-4 s
+    /// (measured on the nominal closed loop). On the imaginary axis
+    /// |R(iy)|^2 = 1 - 0.0467 y^4 + ...: stable and only slightly dissipative for the
+    /// oscillatory modes (|omega h| <= 0.05 here).
     pub const RKX3: Tableau = Tableau {
         c: [0.0, 0.3, 0.626_556_443_707_463_8, 1.0],
         b: [
@@ -345,7 +348,8 @@ impl PcHint {
 /// Result of the compensator solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PcSolution {
-    /// Warm start for the next solve (PcHint::NONE when the root was found without iteration).
+    /// Warm start for the next solve (PcHint::NONE when solved in closed form: no flow, load
+    /// at supply, or compensator fully open).
     pub hint: PcHint,
     /// Metering pressure drop p_P - p_load [Pa].
     pub dp_meter: f64,
@@ -353,7 +357,7 @@ pub struct PcSolution {
     pub u_pc: f64,
     /// Meter-in flow [m3/s].
     pub q: f64,
-    /// Newton iterations used (0 when solved in closed form).
+    /// Halley iterations used (0 when solved in closed form or by the accepted chord step).
     pub iters: u32,
 }
 
@@ -369,6 +373,11 @@ pub struct PcSolution {
 ///   quadratic without the w^3 term (closed form, right of the root, relative error ~ w/a) and
 ///   finished by bracketed Halley steps (cubic convergence; nominally one step, final error
 ///   ~1e-5 Pa).
+///
+/// With a warm start (`hint` from the previous evaluation, e.g. the previous Runge-Kutta stage)
+/// one chord step with the stored slope reciprocal is tried first and accepted without
+/// iteration when its estimated error is below 1e-6 Pa; otherwise the Halley steps start from
+/// the previous root.
 #[inline(always)]
 pub fn compensator(
     ps_rel: f64,
