@@ -377,23 +377,67 @@ fn gravity_flip_and_static_table() {
 #[test]
 fn kinematics() {
     let m = plant_at(0.3);
+    let p = m.p;
     let geo = m.consts().geo;
-    for x in [0.0, 0.06, 0.15, 0.292, 0.4, 0.52, 0.6] {
+    let inp = m.inp.sanitised();
+    // §4.1 forward kinematics from the parameters (trig form), independent of the library's
+    // precomputed constants
+    let alpha_bw = p.theta1 + p.alpha_b;
+    let phi = |beta: f64| beta + p.gamma_r - alpha_bw;
+    let length =
+        |beta: f64| (p.r_b * p.r_b + p.r_r * p.r_r - 2.0 * p.r_b * p.r_r * phi(beta).cos()).sqrt();
+    let arm = |beta: f64| p.r_b * p.r_r * phi(beta).sin() / length(beta);
+    // vector form: R = r_r (cos(beta + gamma_R), sin(beta + gamma_R)), n = (R - B)/|R - B|,
+    // h = R_x n_y - R_y n_x (torque of a unit force along the cylinder axis about K)
+    let arm_vector_form = |beta: f64| {
+        let (rx, ry) = (
+            p.r_r * (beta + p.gamma_r).cos(),
+            p.r_r * (beta + p.gamma_r).sin(),
+        );
+        let (dx, dy) = (rx - p.r_b * alpha_bw.cos(), ry - p.r_b * alpha_bw.sin());
+        (rx * dy - ry * dx) / (dx * dx + dy * dy).sqrt()
+    };
+    // (x [m], beta [deg], h [m]) of the §4.1 table
+    let table = [
+        (0.0, -134.5, 0.311),
+        (0.06, -124.2, 0.356),
+        (0.15, -110.5, 0.391),
+        (0.292, -90.0, 0.396),
+        (0.4, -73.9, 0.367),
+        (0.52, -53.4, 0.298),
+        (0.6, -35.7, 0.220),
+    ];
+    for (x, beta_deg, h_table) in table {
         let beta = geo.beta_of_x(x);
+        assert!(
+            (beta.to_degrees() - beta_deg).abs() < 0.06,
+            "beta at {x}: {}",
+            beta.to_degrees()
+        );
         // inverse kinematics round trip
-        assert!((geo.x_of_beta(beta) - x).abs() < 1e-12, "round trip at {x}");
+        assert!(
+            (length(beta) - p.l_min - x).abs() < 1e-12,
+            "round trip at {x}"
+        );
         // numerical dL/dbeta vs closed-form h (central difference, error ~ 1e-11)
         let db = 1e-5;
-        let num = (geo.x_of_beta(beta + db) - geo.x_of_beta(beta - db)) / (2.0 * db);
-        let (_, h) = geo.length_and_arm(beta);
+        let num = (length(beta + db) - length(beta - db)) / (2.0 * db);
+        let h = arm(beta);
         assert!((num - h).abs() < 1e-9, "dL/dbeta {num} vs h {h}");
-        // the algebraic RHS form agrees with the trig form
-        let (_, _, l, h_x) = geo.at_x(x);
-        assert!((l - (x + geo.l_min)).abs() < 1e-15 && (h_x - h).abs() < 1e-12);
-        // vector form: torque of a unit force along the cylinder axis about K
+        assert!((h - h_table).abs() < 6e-4, "h at {x}: {h}");
         assert!(
-            (geo.arm_vector_form(beta) - h).abs() < 1e-12,
+            (arm_vector_form(beta) - h).abs() < 1e-12,
             "vector form at {x}"
+        );
+        // the right-hand side's algebraic kinematics at stroke x agrees with the trig form
+        let mut y = *m.state();
+        y[rhs::X] = x;
+        let e = m.consts().eval(&y, &inp);
+        assert!(
+            (e.l - (x + p.l_min)).abs() < 1e-15 && (e.h - h).abs() < 1e-12,
+            "RHS kinematics at {x}: L {} h {} vs {h}",
+            e.l,
+            e.h
         );
     }
     // virtual power in a moving state: F_cyl xdot = (h F_cyl) omega, xdot from finite differences

@@ -75,11 +75,6 @@ pub struct Geometry {
     /// phi = beta + phi_off (mod 2 pi), phi_off = gamma_R - (theta1 + alpha_B).
     pub phi_off: f64,
     pub l_min: f64,
-    /// Base pin B in world coordinates.
-    pub bx: f64,
-    pub by: f64,
-    pub r_r: f64,
-    pub gamma_r: f64,
 }
 
 impl Geometry {
@@ -91,32 +86,7 @@ impl Geometry {
             rbrr: p.r_b * p.r_r,
             phi_off: p.gamma_r - alpha_bw,
             l_min: p.l_min,
-            bx: p.r_b * alpha_bw.cos(),
-            by: p.r_b * alpha_bw.sin(),
-            r_r: p.r_r,
-            gamma_r: p.gamma_r,
         }
-    }
-
-    /// Pin-to-pin length L(beta) and moment arm h = dL/dbeta (closed form).
-    pub fn length_and_arm(&self, beta: f64) -> (f64, f64) {
-        let (s, c) = (beta + self.phi_off).sin_cos();
-        let l = (self.c0 - self.c1 * c).sqrt();
-        (l, self.rbrr * s / l)
-    }
-
-    /// Stroke x(beta) = L - L_min.
-    pub fn x_of_beta(&self, beta: f64) -> f64 {
-        self.length_and_arm(beta).0 - self.l_min
-    }
-
-    /// (cos phi, sin phi, L, h) at stroke x, algebraically (no trig): the RHS kinematics.
-    #[inline(always)]
-    pub fn at_x(&self, x: f64) -> (f64, f64, f64, f64) {
-        let l = x + self.l_min;
-        let c = (self.c0 - l * l) / self.c1;
-        let s = (1.0 - c * c).sqrt();
-        (c, s, l, self.rbrr * s / l)
     }
 
     /// Inverse kinematics: beta(x) with phi = acos(...) in (0, pi), beta wrapped to (-pi, pi].
@@ -132,16 +102,6 @@ impl Geometry {
             w += two_pi;
         }
         w
-    }
-
-    /// Moment arm from the vector form: R = r_r(cos(beta+gamma_R), sin(beta+gamma_R)),
-    /// n = (R - B)/|R - B|, h = R_x n_y - R_y n_x (for cross-checking the closed form).
-    pub fn arm_vector_form(&self, beta: f64) -> f64 {
-        let (s, c) = (beta + self.gamma_r).sin_cos();
-        let (rx, ry) = (self.r_r * c, self.r_r * s);
-        let (dx, dy) = (rx - self.bx, ry - self.by);
-        let l = (dx * dx + dy * dy).sqrt();
-        (rx * dy - ry * dx) / l
     }
 }
 
@@ -308,12 +268,6 @@ pub struct Eval {
     pub u_chb: f64,
     pub v_a2: f64,
     pub v_b2: f64,
-}
-
-/// Regularised orifice characteristic sq(dp) = dp / (dp^2 + p_lam^2)^(1/4) (§4.6).
-#[inline(always)]
-pub fn sq(dp: f64, plam2: f64) -> f64 {
-    dp / (dp * dp + plam2).sqrt().sqrt()
 }
 
 /// tanh through one exp (a few times faster than libm tanh; absolute error ~1e-16).
@@ -687,12 +641,6 @@ impl Consts {
         }
     }
 
-    /// The derivative only.
-    #[inline(always)]
-    pub fn rhs(&self, y: &State, inp: &Inputs) -> State {
-        self.eval(y, inp).dy
-    }
-
     /// Post-step projection: pressures >= p_min, CBV openings in [0, 1]. NaN is left as is
     /// (comparisons are false for NaN) so that a blow-up is detected by the caller.
     #[inline(always)]
@@ -737,11 +685,5 @@ impl Consts {
             y[i] += h * (b[0] * k1[i] + b[1] * k2[i] + b[2] * k3[i] + b[3] * k4[i]);
         }
         self.project(y);
-    }
-
-    /// One classic RK4 step (see [`Consts::rk_step`]).
-    #[inline(always)]
-    pub fn rk4_step(&self, y: &mut State, h: f64, inp: &Inputs, hint: &mut PcHint) {
-        self.rk_step(&Tableau::RK4, y, h, inp, hint)
     }
 }
