@@ -2,7 +2,8 @@
 //! Run with `cargo test --release` (the horizons are tuned for release speed).
 
 use fmi::{Model, NoLog};
-use knuckle::plant::rhs::{self, compensator, Eval, PcHint};
+use knuckle::plant::compensator::{compensator, PcHint};
+use knuckle::plant::rhs::{self, Eval};
 use knuckle::plant::scenario::{run_closed_loop, FixedGain, Path, Segment};
 use knuckle::plant::KnuckleCylinder;
 

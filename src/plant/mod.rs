@@ -6,15 +6,18 @@
 //!   with the stroke x in place of the angle beta (same ODE, algebraic kinematics, see
 //!   [`rhs::X`]); beta is an output.
 //! * Equations: [`rhs::Consts::eval`] (spec §4, evaluated in the order of §4.9); the pressure
-//!   compensator is solved algebraically ([`rhs::compensator`]).
+//!   compensator is solved algebraically ([`compensator::compensator`]).
 //! * Integrator: a fixed-step 4-stage explicit Runge-Kutta method, by default the order-3
-//!   extended-stability method [`rhs::Tableau::RKX3`] at `h_int` = 1/3 ms (parameter
+//!   extended-stability method [`integrator::Tableau::RKX3`] at `h_int` = 1/3 ms (parameter
 //!   `integrator` = 2 selects classic RK4, to be used at `h_int` <= 0.25 ms). A communication
 //!   step h is split into n = ceil(h/h_int - 1e-9) equal substeps with the inputs held constant
 //!   (ZOH). After every substep the pressures are
 //!   clamped to >= p_min and the CBV openings to [0, 1].
 //! * Initial state: exact static equilibrium at x0 (§4.10), see [`equilibrium`].
 
+pub mod compensator;
+pub mod integrator;
+pub mod kinematics;
 pub mod params;
 pub mod rhs;
 pub mod scenario;
@@ -218,9 +221,9 @@ impl KnuckleCylinder {
         let mut y = self.y;
         let mut hint = self.pc_hint;
         let tab = if self.p.integrator == params::INTEGRATOR_RK4 {
-            rhs::Tableau::RK4
+            integrator::Tableau::RK4
         } else {
-            rhs::Tableau::RKX3
+            integrator::Tableau::RKX3
         };
         for _ in 0..n {
             self.c.rk_step(&tab, &mut y, hs, &inp, &mut hint);

@@ -2,6 +2,7 @@
 //!
 //! All values are SI (angles in rad, pressures in Pa gauge, flows in m3/s).
 
+use super::kinematics::Geometry;
 use serde::{Deserialize, Serialize};
 
 /// Every user-settable parameter of the plant (one field per FMU parameter).
@@ -171,7 +172,14 @@ impl Params {
         let pi4 = std::f64::consts::FRAC_PI_4;
         let a = pi4 * self.d_p * self.d_p;
         let a_a = pi4 * (self.d_p * self.d_p - self.d_r * self.d_r);
-        let geo = super::rhs::Geometry::new(self);
+        let geo = Geometry::new(
+            self.r_b,
+            self.r_r,
+            self.theta1,
+            self.alpha_b,
+            self.gamma_r,
+            self.l_min,
+        );
         Derived {
             a,
             a_a,

@@ -1,10 +1,35 @@
-//! The plant equations of `plant-model.md` §4 as a fast, allocation-free right-hand side.
+//! The plant equations of `plant-model.md` §3-§4 as a fast, allocation-free right-hand side
+//! ([`Consts::eval`], evaluated in the order of §4.9).
+//!
+//! * §3 states y = [x, ω, p_A1, p_B1, p_A2, p_B2, u_a, u_b, u_s] (the stroke x in place of β,
+//!   see [`X`]); the inputs held over a step are [`Inputs`].
+//! * §4.1 kinematics, algebraic in x ([`super::kinematics`]): L = x + L_min,
+//!   cos φ = (r_b² + r_r² − L²) / (2 r_b r_r), sin φ = √(1 − cos² φ), h = r_b r_r sin φ / L, ẋ = h ω.
+//! * §4.2 rigid body: M_g = −m_k g r_c cos(β + δ_c), I_K ω̇ = M_g + h F_cyl + M_ext − c_j ω.
+//! * §4.3 forces: F_fr = F_c tanh(ẋ/v_s) + b_v ẋ, the end stops F_es, and
+//!   F_cyl = p_A2 A − p_B2 A_a − F_fr + F_es + F_ext.
+//! * §4.4 spool: τ_s u̇_s = u − u_s, and the plant deadband u_s → u_f.
+//! * §4.5 pressure compensator and meter-in flow Q_PA or Q_PB ([`super::compensator`]).
+//! * §4.6 directional valve: sq(Δp) = Δp / (Δp² + p_lam²)^(1/4),
+//!   Q_BT = k_BT u_f max(sq(p_B1), 0) (u_f > 0), Q_AT = k_AT |u_f| max(sq(p_A1), 0) (u_f < 0),
+//!   bleeds Q_blA = G_bl p_A1, Q_blB = G_bl p_B1.
+//! * §4.7 counterbalance valves: u_a* = clamp((p_A2 + ψ p_B1 − p_cr,a)/Δp_cb, 0, 1) (b alike),
+//!   τ_cb u̇_a = u_a* − u_a, checks u_chA = clamp((p_A1 − p_A2 − p_ch)/Δp_ch, 0, 1),
+//!   Q_A12 = (k_ch u_chA + k_cb u_a) sq(p_A1 − p_A2) (B alike).
+//! * §4.8 pressures: V_A2 = V_A0 + A x, V_B2 = V_B0 + A_a (s − x), Q_int = G_int (p_A2 − p_B2),
+//!   ṗ_A1 = β_h/V_A1 (Q_PA − Q_AT − Q_A12 − Q_blA), ṗ_B1 = β_h/V_B1 (Q_PB − Q_BT − Q_B12 − Q_blB),
+//!   ṗ_A2 = β_c/V_A2 (Q_A12 − A ẋ − Q_int), ṗ_B2 = β_c/V_B2 (Q_B12 + A_a ẋ + Q_int), with the
+//!   cavitation guard max(p, p_min) in every flow and force and ṗ = 0 for p <= p_min, ṗ < 0.
 //!
 //! Every constant the RHS needs is precomputed once in [`Consts::new`]. The RHS uses no
 //! trigonometry (cos(β + δ_c) from cos φ and sin φ), one `exp` (tanh friction), one division
 //! for six reciprocals, the compensator solve (closed form, a warm-started chord step or
 //! bracketed Halley steps) and a few square roots.
 
+use super::compensator::compensator;
+/// Part of [`Eval`] (the warm start of the compensator solve); defined in [`super::compensator`].
+pub use super::compensator::PcHint;
+use super::kinematics::Geometry;
 use super::params::Params;
 use serde::{Deserialize, Serialize};
 
@@ -28,82 +53,6 @@ pub const US: usize = 8;
 
 /// State vector.
 pub type State = [f64; NY];
-
-/// A 4-stage explicit Runge-Kutta method whose stage i uses only stage i-1:
-/// Y_i = y + c_i h k_{i-1}, y_new = y + h sum b_i k_i. Its stability function is
-/// R(z) = 1 + z + z^2/2 + z^3/6 + b_4 c_4 c_3 c_2 z^4 when the order-3 conditions hold.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Tableau {
-    pub c: [f64; 4],
-    pub b: [f64; 4],
-}
-
-impl Tableau {
-    /// Classic RK4 (order 4); real stability interval [-2.785, 0]: stable on this plant up to
-    /// h_int ~ 2.9e-4 s (measured on the nominal closed loop).
-    pub const RK4: Tableau = Tableau {
-        c: [0.0, 0.5, 0.5, 1.0],
-        b: [1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0],
-    };
-    /// Order-3, 4-stage method with extended real stability: c = (0, 0.3, c3, 1), b from the
-    /// four order-3 conditions, c3 chosen so that R(z) has z^4 coefficient 0.02 instead of
-    /// RK4's 1/24. Real stability interval [-5.42, 0] (RK4: -2.785), i.e. twice RK4's step on
-    /// this plant, whose fast modes are real and decaying: stable up to h_int ~ 5.6e-4 s
-    /// (measured on the nominal closed loop). On the imaginary axis
-    /// |R(iy)|^2 = 1 - 0.0467 y^4 + ...: stable and only slightly dissipative for the
-    /// oscillatory modes (|omega h| <= 0.05 here).
-    pub const RKX3: Tableau = Tableau {
-        c: [0.0, 0.3, 0.626_556_443_707_463_8, 1.0],
-        b: [
-            0.160_706_595_184_079_73,
-            0.200_883_243_980_104_68,
-            0.532_008_467_363_178_4,
-            0.106_401_693_472_637_21,
-        ],
-    };
-}
-
-/// Closed-form kinematics of the cylinder linkage (§4.1).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct Geometry {
-    /// r_b^2 + r_r^2.
-    pub c0: f64,
-    /// 2 r_b r_r.
-    pub c1: f64,
-    /// r_b r_r.
-    pub rbrr: f64,
-    /// phi = beta + phi_off (mod 2 pi), phi_off = gamma_R - (theta1 + alpha_B).
-    pub phi_off: f64,
-    pub l_min: f64,
-}
-
-impl Geometry {
-    pub fn new(p: &Params) -> Self {
-        let alpha_bw = p.theta1 + p.alpha_b;
-        Geometry {
-            c0: p.r_b * p.r_b + p.r_r * p.r_r,
-            c1: 2.0 * p.r_b * p.r_r,
-            rbrr: p.r_b * p.r_r,
-            phi_off: p.gamma_r - alpha_bw,
-            l_min: p.l_min,
-        }
-    }
-
-    /// Inverse kinematics: beta(x) with phi = acos(...) in (0, pi), beta wrapped to (-pi, pi].
-    pub fn beta_of_x(&self, x: f64) -> f64 {
-        use std::f64::consts::PI;
-        let l = self.l_min + x;
-        let cphi = ((self.c0 - l * l) / self.c1).clamp(-1.0, 1.0);
-        let b = cphi.acos() - self.phi_off;
-        // wrap into (-pi, pi]
-        let two_pi = 2.0 * PI;
-        let mut w = b - two_pi * (b / two_pi).round();
-        if w <= -PI {
-            w += two_pi;
-        }
-        w
-    }
-}
 
 /// Inputs held constant over a communication step (already sanitised).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -176,7 +125,7 @@ pub struct Consts {
 impl Consts {
     pub fn new(p: &Params) -> Self {
         let d = p.derived();
-        let geo = Geometry::new(p);
+        let geo = Geometry::new(p.r_b, p.r_r, p.theta1, p.alpha_b, p.gamma_r, p.l_min);
         let k = p.delta_c - geo.phi_off;
         Consts {
             geo,
@@ -284,185 +233,6 @@ pub fn tanh_fast(z: f64) -> f64 {
 #[inline(always)]
 fn clamp01(v: f64) -> f64 {
     v.clamp(0.0, 1.0)
-}
-
-/// Warm start of the compensator solve: the previous root s = sqrt(dp_meter) and the reciprocal
-/// g = 1/F'(s) of the residual slope at some earlier root (see [`compensator`]).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct PcHint {
-    pub s: f64,
-    pub g: f64,
-}
-
-impl PcHint {
-    /// No warm start.
-    pub const NONE: PcHint = PcHint { s: 0.0, g: 0.0 };
-}
-
-/// Result of the compensator solve.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PcSolution {
-    /// Warm start for the next solve (PcHint::NONE when solved in closed form: no flow, load
-    /// at supply, or compensator fully open).
-    pub hint: PcHint,
-    /// Metering pressure drop p_P - p_load [Pa].
-    pub dp_meter: f64,
-    /// Compensator opening u_pc in [0, 1].
-    pub u_pc: f64,
-    /// Meter-in flow [m3/s].
-    pub q: f64,
-    /// Halley iterations used (0 when solved in closed form or by the accepted chord step).
-    pub iters: u32,
-}
-
-/// Pressure compensator + meter-in orifice (§4.5), solved algebraically.
-///
-/// `ps_rel` = p_s - p_load, `kv` = K k_PA |u_f|, `kpc2` = k_pc^2. With d = p_P - p_load and
-/// u_pc = clamp((p_set - d)/dp_pc, 0, 1), the root of
-/// g = k_pc u_pc sqrt(p_s - p_P) - kv sqrt(p_P - p_load) = 0 is:
-/// * fully open (u_pc = 1): d = k_pc^2 ps_rel / (k_pc^2 + kv^2), if that is <= p_set - dp_pc;
-/// * otherwise, with w = p_set - d in [max(0, p_set - ps_rel), dp_pc]: the cubic
-///   f(w) = w^3 + a w^2 + c w - c p_set = 0, a = ps_rel - p_set, c = (kv dp_pc / k_pc)^2,
-///   which is increasing and convex on that interval. It is started at the root of the
-///   quadratic without the w^3 term (closed form, right of the root, relative error ~ w/a) and
-///   finished by bracketed Halley steps (cubic convergence; nominally one step, final error
-///   ~1e-5 Pa).
-///
-/// With a warm start (`hint` from the previous evaluation, e.g. the previous Runge-Kutta stage)
-/// one chord step with the stored slope reciprocal is tried first and accepted without
-/// iteration when its estimated error is below 1e-6 Pa; otherwise the Halley steps start from
-/// the previous root.
-#[inline(always)]
-pub fn compensator(
-    ps_rel: f64,
-    kv: f64,
-    p_set: f64,
-    dp_pc: f64,
-    kpc2: f64,
-    hint: PcHint,
-) -> PcSolution {
-    if ps_rel <= 0.0 {
-        // Load at or above supply: built-in load-hold check, no flow, p_P = p_s.
-        return PcSolution {
-            hint: PcHint::NONE,
-            dp_meter: ps_rel,
-            u_pc: 1.0,
-            q: 0.0,
-            iters: 0,
-        };
-    }
-    if kv <= 0.0 {
-        let d = ps_rel.min(p_set);
-        return PcSolution {
-            hint: PcHint::NONE,
-            dp_meter: d,
-            u_pc: clamp01((p_set - d) / dp_pc),
-            q: 0.0,
-            iters: 0,
-        };
-    }
-    let kv2 = kv * kv;
-    // Fully open if d_open = kpc2 ps_rel / (kpc2 + kv2) <= p_set - dp_pc (tested without a division).
-    if kpc2 * ps_rel <= (p_set - dp_pc) * (kpc2 + kv2) {
-        let d_open = kpc2 * ps_rel / (kpc2 + kv2);
-        return PcSolution {
-            hint: PcHint::NONE,
-            dp_meter: d_open,
-            u_pc: 1.0,
-            q: kv * d_open.sqrt(),
-            iters: 0,
-        };
-    }
-    let c = kv2 * dp_pc * dp_pc / kpc2;
-    // Unknown: s = sqrt(d), so that Q = kv s needs no square root. With t = s^2, P = p_set - t,
-    // R = ps_rel - t: F(t) = P^2 R - c t = 0, decreasing in t on the bracket
-    // [p_set - dp_pc, min(p_set, ps_rel)] (F > 0 at the left end: not fully open).
-    let mut t_lo = p_set - dp_pc;
-    let mut t_hi = ps_rel.min(p_set);
-    if hint.s > 0.0 && hint.g < 0.0 {
-        // Warm start: one chord step with the stored slope reciprocal g (no division). The
-        // chord error is ~ (|1 - F'(s) g| + |dt|/w) |dt|; accept when that is below 1e-6 Pa.
-        let s0 = hint.s;
-        let t0 = s0 * s0;
-        if t0 > t_lo && t0 < t_hi {
-            let p = p_set - t0;
-            let r = ps_rel - t0;
-            let f = p * p * r - c * t0;
-            let fp = 2.0 * s0 * -(2.0 * p * r + p * p + c);
-            let s1 = s0 - f * hint.g;
-            let t1 = s1 * s1;
-            let step = (t1 - t0).abs();
-            let w1 = p_set - t1;
-            let slope_err = (1.0 - fp * hint.g).abs();
-            if t1 > t_lo && t1 < t_hi && slope_err < 1e-3 && step * (slope_err + step / w1) < 1e-6 {
-                return PcSolution {
-                    hint: PcHint { s: s1, g: hint.g },
-                    dp_meter: t1,
-                    u_pc: w1 / dp_pc,
-                    q: kv * s1,
-                    iters: 0,
-                };
-            }
-        }
-    }
-    let mut s = if hint.s > 0.0 && hint.s * hint.s > t_lo && hint.s * hint.s < t_hi {
-        // Start from the previous root (the caller's previous RK stage).
-        hint.s
-    } else {
-        // Cold start: root of a+ w^2 + c w - c p_set (w = p_set - t, the cubic without w^3).
-        let ap = (ps_rel - p_set).max(0.0);
-        let cp = c * p_set;
-        let w0 = 2.0 * cp / (c + (c * c + 4.0 * ap * cp).sqrt());
-        let t0 = p_set - w0;
-        if t0 > t_lo && t0 < t_hi {
-            t0.sqrt()
-        } else {
-            (0.5 * (t_lo + t_hi)).sqrt()
-        }
-    };
-    let mut iters = 0;
-    while iters < 40 {
-        iters += 1;
-        let t = s * s;
-        let p = p_set - t;
-        let r = ps_rel - t;
-        let f = p * p * r - c * t;
-        if f > 0.0 {
-            t_lo = t;
-        } else {
-            t_hi = t;
-        }
-        // Halley step in s (cubic convergence): s - 2 F F' / (2 F'^2 - F F''), with
-        // F' = 2 s F_t, F'' = 2 F_t + 4 t F_tt, F_t = -(2 P R + P^2 + c), F_tt = 2 R + 4 P.
-        let f_t = -(2.0 * p * r + p * p + c);
-        let fp = 2.0 * s * f_t;
-        let fpp = 2.0 * f_t + 4.0 * t * (2.0 * r + 4.0 * p);
-        let mut sn = s - 2.0 * f * fp / (2.0 * fp * fp - f * fpp);
-        let mut tn = sn * sn;
-        if !(sn > 0.0 && tn > t_lo && tn < t_hi) {
-            tn = 0.5 * (t_lo + t_hi);
-            sn = tn.sqrt();
-        }
-        let step = (tn - t).abs();
-        s = sn;
-        // After a Halley step of relative size r (in w = p_set - t) the error is ~ r^3 w:
-        // r < 1e-4 leaves ~1e-12 w.
-        if step <= 1e-4 * (p_set - tn) || step < 1e-6 || t_hi - t_lo < 1e-6 {
-            break;
-        }
-    }
-    let d = s * s;
-    let w = p_set - d;
-    let p = w;
-    let r = ps_rel - d;
-    let g = 1.0 / (2.0 * s * -(2.0 * p * r + p * p + c));
-    PcSolution {
-        hint: PcHint { s, g },
-        dp_meter: d,
-        u_pc: w / dp_pc,
-        q: kv * s,
-        iters,
-    }
 }
 
 impl Consts {
@@ -639,51 +409,5 @@ impl Consts {
             v_a2,
             v_b2,
         }
-    }
-
-    /// Post-step projection: pressures >= p_min, CBV openings in [0, 1]. NaN is left as is
-    /// (comparisons are false for NaN) so that a blow-up is detected by the caller.
-    #[inline(always)]
-    pub fn project(&self, y: &mut State) {
-        for i in [PA1, PB1, PA2, PB2] {
-            if y[i] < self.p_min {
-                y[i] = self.p_min;
-            }
-        }
-        for i in [UA, UB] {
-            // f64::clamp keeps NaN.
-            y[i] = y[i].clamp(0.0, 1.0);
-        }
-    }
-
-    /// One step of size `h` of the 4-stage explicit method `tab` (stage i uses only stage
-    /// i-1), followed by the projection. `hint` carries the compensator warm start from stage to
-    /// stage (and step to step).
-    #[inline(always)]
-    pub fn rk_step(&self, tab: &Tableau, y: &mut State, h: f64, inp: &Inputs, hint: &mut PcHint) {
-        let e1 = self.eval_hinted(y, inp, *hint);
-        let k1 = e1.dy;
-        let mut t = *y;
-        for i in 0..NY {
-            t[i] = y[i] + tab.c[1] * h * k1[i];
-        }
-        let e2 = self.eval_hinted(&t, inp, e1.pc_hint);
-        let k2 = e2.dy;
-        for i in 0..NY {
-            t[i] = y[i] + tab.c[2] * h * k2[i];
-        }
-        let e3 = self.eval_hinted(&t, inp, e2.pc_hint);
-        let k3 = e3.dy;
-        for i in 0..NY {
-            t[i] = y[i] + tab.c[3] * h * k3[i];
-        }
-        let e4 = self.eval_hinted(&t, inp, e3.pc_hint);
-        let k4 = e4.dy;
-        *hint = e4.pc_hint;
-        let b = tab.b;
-        for i in 0..NY {
-            y[i] += h * (b[0] * k1[i] + b[1] * k2[i] + b[2] * k3[i] + b[3] * k4[i]);
-        }
-        self.project(y);
     }
 }
