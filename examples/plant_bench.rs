@@ -12,10 +12,13 @@
 
 use fmi::abi::{fmi2CallbackFunctions, fmi2CallbackLogger, fmi2Component, fmi2Status};
 use fmi::{Access, Model, NoLog};
-use knuckle::plant::scenario::{FixedGain, Path};
 use knuckle::plant::KnuckleCylinder;
 use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::time::Instant;
+
+#[path = "../tests/support/scenario.rs"]
+mod scenario;
+use scenario::{FixedGain, Path};
 
 type Instantiate = unsafe extern "C" fn(
     *const c_char,

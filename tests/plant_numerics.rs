@@ -1,8 +1,11 @@
 //! Numerics, FMU-state and parameter handling of the plant model (Rust API, no C).
 
 use fmi::{Access, Causality, Model, ModelError, NoLog, Setter};
-use knuckle::plant::scenario::{run_closed_loop, FixedGain, Path};
 use knuckle::plant::KnuckleCylinder;
+
+#[path = "support/scenario.rs"]
+mod scenario;
+use scenario::{run_closed_loop, FixedGain, Path};
 
 /// Nominal fixed-gain closed loop; returns (x trace at every step, RMS error over [t_from, t_end]).
 fn closed_loop(h_int: f64, dt: f64, t_end: f64, t_from: f64) -> (Vec<f64>, f64) {
@@ -26,6 +29,7 @@ fn closed_loop_with(
     m.p.h_int = h_int;
     m.p.integrator = integrator;
     let ctrl = FixedGain::nominal(&m);
+    m.initialize(0.0, &mut NoLog).unwrap();
     let (mut xs, mut se2, mut n) = (Vec::new(), 0.0, 0usize);
     run_closed_loop(&mut m, &Path::default(), &ctrl, t_end, dt, |s, m| {
         xs.push(m.out.x);

@@ -4,8 +4,11 @@
 use fmi::{Model, NoLog};
 use knuckle::plant::compensator::{compensator, PcHint};
 use knuckle::plant::rhs::{self, Eval};
-use knuckle::plant::scenario::{run_closed_loop, FixedGain, Path, Segment};
 use knuckle::plant::KnuckleCylinder;
+
+#[path = "support/scenario.rs"]
+mod scenario;
+use scenario::{run_closed_loop, FixedGain, Path, Segment};
 
 fn plant_at(x0: f64) -> KnuckleCylinder {
     let mut m = KnuckleCylinder::default();
@@ -209,7 +212,7 @@ fn compensator_solution_is_the_root() {
     assert_eq!((s.q, s.dp_meter), (0.0, p_set));
 }
 
-/// Run the nominal closed loop (fixed gain, §6.1 path) for `t_end` s at 1 ms.
+/// Initialise `m` and run the nominal closed loop (fixed gain, §6.1 path) for `t_end` s at 1 ms.
 fn nominal_loop(
     m: &mut KnuckleCylinder,
     t_end: f64,
@@ -217,6 +220,7 @@ fn nominal_loop(
 ) {
     let path = Path::default();
     let ctrl = FixedGain::nominal(m);
+    m.initialize(0.0, &mut NoLog).unwrap();
     run_closed_loop(m, &path, &ctrl, t_end, 1e-3, |s, m| {
         f(s.t, m, &m.diagnostics())
     })

@@ -20,7 +20,6 @@ pub mod integrator;
 pub mod kinematics;
 pub mod params;
 pub mod rhs;
-pub mod scenario;
 
 use fmi::{Log, Model, ModelError, ModelInfo, Units, Var};
 use params::{Derived, Params};

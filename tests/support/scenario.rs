@@ -1,10 +1,14 @@
-//! Test/benchmark scenario for the plant alone: the §6.1 trapezoidal point-to-point path and the
-//! simple fixed-gain controller u = kp (x_ref - x) + k_ff v_ref (k_ff = A/Q_max out, A_a/Q_max
-//! in). This is NOT the project's controller (that lives in `crate::controller`); it only
-//! closes the loop for the plant's own tests and benchmark.
+//! Test and benchmark scenario for the plant alone: the §6.1 trapezoidal point-to-point path and
+//! the simple fixed-gain controller u = kp (x_ref - x) + k_ff v_ref (k_ff = A/Q_max out,
+//! A_a/Q_max in). This is NOT the project's controller (that lives in `knuckle::controller`);
+//! it only closes the loop for the plant's own tests (`tests/plant_*.rs`) and benchmark
+//! (`examples/plant_bench.rs`), which include this file with `#[path]`.
 
-use super::KnuckleCylinder;
+// Each includer uses a different subset.
+#![allow(dead_code)]
+
 use fmi::{Model, ModelError, NoLog};
+use knuckle::plant::KnuckleCylinder;
 
 /// The §6.1 path: start extended, hold, retract, dwell, extend, dwell, repeat.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -120,9 +124,10 @@ pub struct Sample {
     pub u: f64,
 }
 
-/// Closed-loop run of an (initialised or not) plant for `t_end` seconds with communication step
-/// `dt`: at each step start the controller reads x and the reference, sets u, then the plant
-/// steps. `observe` is called after every step with the plant at the step end.
+/// Closed-loop run of an initialised plant (`do_step` refuses otherwise) for `t_end` seconds
+/// with communication step `dt`, starting at t = 0: at each step start the controller reads x
+/// and the reference, sets u, then the plant steps. `observe` is called after every step with
+/// the plant at the step end.
 pub fn run_closed_loop(
     plant: &mut KnuckleCylinder,
     path: &Path,
@@ -132,9 +137,6 @@ pub fn run_closed_loop(
     mut observe: impl FnMut(&Sample, &KnuckleCylinder),
 ) -> Result<(), ModelError> {
     let mut log = NoLog;
-    if !plant.initialized {
-        plant.initialize(0.0, &mut log)?;
-    }
     let n = (t_end / dt).round() as usize;
     for i in 0..n {
         let t = i as f64 * dt;
