@@ -567,6 +567,61 @@ fn mass_and_energy_balance_over_a_cycle() {
     );
 }
 
+// ----------------------------------------------------------------------------------------- §4.8
+/// Internal leakage Q_int = G_int (p_A2 - p_B2) flows from the higher to the lower chamber
+/// pressure. At rest with the valve and the CBVs closed it is the only chamber flow, so the
+/// chamber pressure derivatives are those of §4.8 computed here by hand and the leak moves oil
+/// without creating any; then the load (held on the piston side at x0 = 0.52 m) sinks.
+#[test]
+fn internal_leakage_flows_from_high_to_low_chamber_pressure() {
+    let mut m = KnuckleCylinder::default();
+    m.p.g_int = 1e-13;
+    m.initialize(0.0, &mut NoLog).unwrap();
+    let p = m.p;
+    let d = p.derived();
+    let (pa2, pb2) = (m.out.p_a2, m.out.p_b2);
+    assert!(
+        pa2 > pb2 + 10e5,
+        "piston side holds: p_A2 {pa2}, p_B2 {pb2}"
+    );
+    let e = m.diagnostics();
+    assert_eq!((e.v, e.q_a12, e.q_b12), (0.0, 0.0, 0.0));
+    // §4.8 by hand
+    let q_int = p.g_int * (pa2 - pb2);
+    let v_a2 = p.v_a0 + d.a * p.x0;
+    let v_b2 = p.v_b0 + d.a_a * (p.stroke - p.x0);
+    let dpa2 = p.beta_c / v_a2 * -q_int;
+    let dpb2 = p.beta_c / v_b2 * q_int;
+    assert!(q_int > 0.0 && dpa2 < 0.0 && dpb2 > 0.0);
+    assert!(
+        (e.q_int - q_int).abs() <= 1e-12 * q_int,
+        "Q_int {} vs {q_int}",
+        e.q_int
+    );
+    let (ea, eb) = (e.dy[rhs::PA2], e.dy[rhs::PB2]);
+    assert!(
+        (ea - dpa2).abs() <= 1e-12 * dpa2.abs(),
+        "dp_A2 {ea} vs {dpa2}"
+    );
+    assert!(
+        (eb - dpb2).abs() <= 1e-12 * dpb2.abs(),
+        "dp_B2 {eb} vs {dpb2}"
+    );
+    // mass balance of the two chambers: (V_A2/beta_c) dp_A2 + (V_B2/beta_c) dp_B2 = 0
+    let net = v_a2 / p.beta_c * ea + v_b2 / p.beta_c * eb;
+    assert!(net.abs() <= 1e-12 * q_int, "net chamber inflow {net}");
+    // over 0.2 s: oil moves into the rod side, the pressure difference drops and the load sinks
+    // (compressing the piston side, so p_A2 itself may rise)
+    run(&mut m, 0.2, 1e-3, |_, _, _| {});
+    assert!(
+        m.out.p_b2 > pb2 && m.out.p_a2 - m.out.p_b2 < pa2 - pb2,
+        "p_A2 {pa2} -> {}, p_B2 {pb2} -> {}",
+        m.out.p_a2,
+        m.out.p_b2
+    );
+    assert!(m.out.x < p.x0, "x {} vs x0 {}", m.out.x, p.x0);
+}
+
 // ---------------------------------------------------------------------------------------- §8.12
 #[test]
 fn linear_resonance_with_cbvs_closed() {
