@@ -2,9 +2,13 @@
 //! Run with `cargo test --release` (the horizons are tuned for release speed).
 
 use fmi::{Model, NoLog};
-use knuckle::plant::rhs::{self, compensator, Eval, PcHint};
-use knuckle::plant::scenario::{run_closed_loop, FixedGain, Path, Segment};
+use knuckle::plant::compensator::{compensator, PcHint};
+use knuckle::plant::rhs::{self, Eval};
 use knuckle::plant::KnuckleCylinder;
+
+#[path = "support/scenario.rs"]
+mod scenario;
+use scenario::{run_closed_loop, FixedGain, Path, Segment};
 
 fn plant_at(x0: f64) -> KnuckleCylinder {
     let mut m = KnuckleCylinder::default();
@@ -208,7 +212,7 @@ fn compensator_solution_is_the_root() {
     assert_eq!((s.q, s.dp_meter), (0.0, p_set));
 }
 
-/// Run the nominal closed loop (fixed gain, §6.1 path) for `t_end` s at 1 ms.
+/// Initialise `m` and run the nominal closed loop (fixed gain, §6.1 path) for `t_end` s at 1 ms.
 fn nominal_loop(
     m: &mut KnuckleCylinder,
     t_end: f64,
@@ -216,6 +220,7 @@ fn nominal_loop(
 ) {
     let path = Path::default();
     let ctrl = FixedGain::nominal(m);
+    m.initialize(0.0, &mut NoLog).unwrap();
     run_closed_loop(m, &path, &ctrl, t_end, 1e-3, |s, m| {
         f(s.t, m, &m.diagnostics())
     })
@@ -377,23 +382,67 @@ fn gravity_flip_and_static_table() {
 #[test]
 fn kinematics() {
     let m = plant_at(0.3);
+    let p = m.p;
     let geo = m.consts().geo;
-    for x in [0.0, 0.06, 0.15, 0.292, 0.4, 0.52, 0.6] {
+    let inp = m.inp.sanitised();
+    // §4.1 forward kinematics from the parameters (trig form), independent of the library's
+    // precomputed constants
+    let alpha_bw = p.theta1 + p.alpha_b;
+    let phi = |beta: f64| beta + p.gamma_r - alpha_bw;
+    let length =
+        |beta: f64| (p.r_b * p.r_b + p.r_r * p.r_r - 2.0 * p.r_b * p.r_r * phi(beta).cos()).sqrt();
+    let arm = |beta: f64| p.r_b * p.r_r * phi(beta).sin() / length(beta);
+    // vector form: R = r_r (cos(beta + gamma_R), sin(beta + gamma_R)), n = (R - B)/|R - B|,
+    // h = R_x n_y - R_y n_x (torque of a unit force along the cylinder axis about K)
+    let arm_vector_form = |beta: f64| {
+        let (rx, ry) = (
+            p.r_r * (beta + p.gamma_r).cos(),
+            p.r_r * (beta + p.gamma_r).sin(),
+        );
+        let (dx, dy) = (rx - p.r_b * alpha_bw.cos(), ry - p.r_b * alpha_bw.sin());
+        (rx * dy - ry * dx) / (dx * dx + dy * dy).sqrt()
+    };
+    // (x [m], beta [deg], h [m]) of the §4.1 table
+    let table = [
+        (0.0, -134.5, 0.311),
+        (0.06, -124.2, 0.356),
+        (0.15, -110.5, 0.391),
+        (0.292, -90.0, 0.396),
+        (0.4, -73.9, 0.367),
+        (0.52, -53.4, 0.298),
+        (0.6, -35.7, 0.220),
+    ];
+    for (x, beta_deg, h_table) in table {
         let beta = geo.beta_of_x(x);
+        assert!(
+            (beta.to_degrees() - beta_deg).abs() < 0.06,
+            "beta at {x}: {}",
+            beta.to_degrees()
+        );
         // inverse kinematics round trip
-        assert!((geo.x_of_beta(beta) - x).abs() < 1e-12, "round trip at {x}");
+        assert!(
+            (length(beta) - p.l_min - x).abs() < 1e-12,
+            "round trip at {x}"
+        );
         // numerical dL/dbeta vs closed-form h (central difference, error ~ 1e-11)
         let db = 1e-5;
-        let num = (geo.x_of_beta(beta + db) - geo.x_of_beta(beta - db)) / (2.0 * db);
-        let (_, h) = geo.length_and_arm(beta);
+        let num = (length(beta + db) - length(beta - db)) / (2.0 * db);
+        let h = arm(beta);
         assert!((num - h).abs() < 1e-9, "dL/dbeta {num} vs h {h}");
-        // the algebraic RHS form agrees with the trig form
-        let (_, _, l, h_x) = geo.at_x(x);
-        assert!((l - (x + geo.l_min)).abs() < 1e-15 && (h_x - h).abs() < 1e-12);
-        // vector form: torque of a unit force along the cylinder axis about K
+        assert!((h - h_table).abs() < 6e-4, "h at {x}: {h}");
         assert!(
-            (geo.arm_vector_form(beta) - h).abs() < 1e-12,
+            (arm_vector_form(beta) - h).abs() < 1e-12,
             "vector form at {x}"
+        );
+        // the right-hand side's algebraic kinematics at stroke x agrees with the trig form
+        let mut y = *m.state();
+        y[rhs::X] = x;
+        let e = m.consts().eval(&y, &inp);
+        assert!(
+            (e.l - (x + p.l_min)).abs() < 1e-15 && (e.h - h).abs() < 1e-12,
+            "RHS kinematics at {x}: L {} h {} vs {h}",
+            e.l,
+            e.h
         );
     }
     // virtual power in a moving state: F_cyl xdot = (h F_cyl) omega, xdot from finite differences
@@ -516,6 +565,61 @@ fn mass_and_energy_balance_over_a_cycle() {
         "energy balance residual {} J of {e_supply} J",
         e_supply - e_diss - stored
     );
+}
+
+// ----------------------------------------------------------------------------------------- §4.8
+/// Internal leakage Q_int = G_int (p_A2 - p_B2) flows from the higher to the lower chamber
+/// pressure. At rest with the valve and the CBVs closed it is the only chamber flow, so the
+/// chamber pressure derivatives are those of §4.8 computed here by hand and the leak moves oil
+/// without creating any; then the load (held on the piston side at x0 = 0.52 m) sinks.
+#[test]
+fn internal_leakage_flows_from_high_to_low_chamber_pressure() {
+    let mut m = KnuckleCylinder::default();
+    m.p.g_int = 1e-13;
+    m.initialize(0.0, &mut NoLog).unwrap();
+    let p = m.p;
+    let d = p.derived();
+    let (pa2, pb2) = (m.out.p_a2, m.out.p_b2);
+    assert!(
+        pa2 > pb2 + 10e5,
+        "piston side holds: p_A2 {pa2}, p_B2 {pb2}"
+    );
+    let e = m.diagnostics();
+    assert_eq!((e.v, e.q_a12, e.q_b12), (0.0, 0.0, 0.0));
+    // §4.8 by hand
+    let q_int = p.g_int * (pa2 - pb2);
+    let v_a2 = p.v_a0 + d.a * p.x0;
+    let v_b2 = p.v_b0 + d.a_a * (p.stroke - p.x0);
+    let dpa2 = p.beta_c / v_a2 * -q_int;
+    let dpb2 = p.beta_c / v_b2 * q_int;
+    assert!(q_int > 0.0 && dpa2 < 0.0 && dpb2 > 0.0);
+    assert!(
+        (e.q_int - q_int).abs() <= 1e-12 * q_int,
+        "Q_int {} vs {q_int}",
+        e.q_int
+    );
+    let (ea, eb) = (e.dy[rhs::PA2], e.dy[rhs::PB2]);
+    assert!(
+        (ea - dpa2).abs() <= 1e-12 * dpa2.abs(),
+        "dp_A2 {ea} vs {dpa2}"
+    );
+    assert!(
+        (eb - dpb2).abs() <= 1e-12 * dpb2.abs(),
+        "dp_B2 {eb} vs {dpb2}"
+    );
+    // mass balance of the two chambers: (V_A2/beta_c) dp_A2 + (V_B2/beta_c) dp_B2 = 0
+    let net = v_a2 / p.beta_c * ea + v_b2 / p.beta_c * eb;
+    assert!(net.abs() <= 1e-12 * q_int, "net chamber inflow {net}");
+    // over 0.2 s: oil moves into the rod side, the pressure difference drops and the load sinks
+    // (compressing the piston side, so p_A2 itself may rise)
+    run(&mut m, 0.2, 1e-3, |_, _, _| {});
+    assert!(
+        m.out.p_b2 > pb2 && m.out.p_a2 - m.out.p_b2 < pa2 - pb2,
+        "p_A2 {pa2} -> {}, p_B2 {pb2} -> {}",
+        m.out.p_a2,
+        m.out.p_b2
+    );
+    assert!(m.out.x < p.x0, "x {} vs x0 {}", m.out.x, p.x0);
 }
 
 // ---------------------------------------------------------------------------------------- §8.12

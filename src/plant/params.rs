@@ -2,6 +2,7 @@
 //!
 //! All values are SI (angles in rad, pressures in Pa gauge, flows in m3/s).
 
+use super::kinematics::Geometry;
 use fmi::num;
 use serde::{Deserialize, Serialize};
 
@@ -72,9 +73,9 @@ pub struct Params {
 }
 
 /// Integrator 1: the order-3, 4-stage extended-stability Runge-Kutta method
-/// ([`super::rhs::Tableau::RKX3`]), stable on this plant up to h_int ~ 5.6e-4 s.
+/// ([`super::integrator::Tableau::RKX3`]), stable on this plant up to h_int ~ 5.6e-4 s.
 pub const INTEGRATOR_RKX3: i32 = 1;
-/// Integrator 2: classic RK4 ([`super::rhs::Tableau::RK4`]), stable on this plant up to h_int ~ 2.9e-4 s.
+/// Integrator 2: classic RK4 ([`super::integrator::Tableau::RK4`]), stable on this plant up to h_int ~ 2.9e-4 s.
 pub const INTEGRATOR_RK4: i32 = 2;
 
 /// Default internal step [s] of the default integrator (RKX3): 1/3 ms, i.e. 3 substeps per 1 ms
@@ -172,7 +173,14 @@ impl Params {
         let pi4 = std::f64::consts::FRAC_PI_4;
         let a = pi4 * self.d_p * self.d_p;
         let a_a = pi4 * (self.d_p * self.d_p - self.d_r * self.d_r);
-        let geo = super::rhs::Geometry::new(self);
+        let geo = Geometry::new(
+            self.r_b,
+            self.r_r,
+            self.theta1,
+            self.alpha_b,
+            self.gamma_r,
+            self.l_min,
+        );
         Derived {
             a,
             a_a,
