@@ -14,7 +14,7 @@ use std::path::Path;
 pub fn write_fmu<M: Model>(library: &Path, out_dir: &Path) -> Result<std::path::PathBuf, String> {
     let (xml, guid) = crate::describe::<M>().map_err(|e| e.to_string())?;
     let md = model_description::read(&xml).map_err(|e| e.to_string())?;
-    let html = model_description::to_html(&md);
+    let html = model_description::to_html(&md, &["linux64"]);
     let so = std::fs::read(library).map_err(|e| format!("{}: {e}", library.display()))?;
     if !so.windows(guid.len()).any(|w| w == guid.as_bytes()) {
         return Err(format!(

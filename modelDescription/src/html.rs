@@ -1,8 +1,17 @@
-//! `documentation/index.html`: the model's description and its variable table, generated from
-//! the same typed description as the XML.
+//! `documentation/index.html`: what the FMU is (interfaces, platforms, capability flags, the paper
+//! it reproduces) and its variable table, generated from the same typed description as the XML.
+//!
+//! SI values are written exactly as in the XML (shortest round-trip form). Values converted to a
+//! display unit are for people: at most 10 significant digits, trailing noise removed
+//! ([`display_number`]), so `200 bar`, not `200.00000000000003 bar`.
 
-use crate::{ModelDescription, Unit, VariableKind};
+use crate::{ModelDescription, ScalarVariable, Unit, VariableKind};
 use std::fmt::Write;
+
+/// The paper the models of this project reproduce; stated on every documentation page.
+pub const PAPER_REFERENCE: &str =
+    "K. J. Jensen, M. K. Ebbesen, M. R. Hansen, \"Adaptive Feedforward \
+Control of a Pressure Compensated Differential Cylinder\", Appl. Sci. 2020, 10(21), 7847";
 
 fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
@@ -11,82 +20,235 @@ fn esc(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
+/// An exact value, as in the XML.
 fn num(x: Option<f64>) -> String {
     x.map(|v| format!("{v}")).unwrap_or_default()
 }
 
-/// Render the variable table. Display-unit values are shown next to SI ones.
-pub fn to_html(md: &ModelDescription) -> String {
+/// A number for people: rounded to at most 10 significant digits, trailing zeros dropped, plain
+/// notation from 1e-4 to below 1e15 and exponent notation outside (`2.5e-121`).
+pub fn display_number(x: f64) -> String {
+    if !x.is_finite() {
+        return format!("{x}");
+    }
+    // Round to 10 significant digits through the decimal string, then print the shortest form
+    // that reads back as that rounded value (it has at most 10 digits).
+    let r: f64 = format!("{x:.9e}").parse().unwrap_or(x);
+    if r == 0.0 {
+        return "0".to_string();
+    }
+    let exp = r.abs().log10().floor();
+    if (-4.0..15.0).contains(&exp) {
+        format!("{r}")
+    } else {
+        format!("{r:e}")
+    }
+}
+
+/// The file name of the binary in `binaries/<platform>/` (FMI 2.0 §2.1: .so, .dll, .dylib).
+fn library_name(platform: &str, id: &str) -> String {
+    let ext = if platform.starts_with("win") {
+        "dll"
+    } else if platform.starts_with("darwin") {
+        "dylib"
+    } else {
+        "so"
+    };
+    format!("{id}.{ext}")
+}
+
+fn yes_no(b: bool) -> &'static str {
+    if b {
+        "true"
+    } else {
+        "false"
+    }
+}
+
+/// Render the page. `platforms` are the folder names under `binaries/` that the FMU ships
+/// (e.g. `&["linux64"]`).
+pub fn to_html(md: &ModelDescription, platforms: &[&str]) -> String {
     let units: Vec<&Unit> = md.unit_definitions.units.iter().collect();
-    let disp = |unit: &Option<String>, du: &Option<String>, x: Option<f64>| -> String {
-        let (Some(u), Some(d), Some(x)) = (unit, du, x) else {
-            return String::new();
+    // (display unit name, factor, offset) of a Real variable's displayUnit
+    let display = |unit: &Option<String>, du: &Option<String>| -> Option<(String, f64, f64)> {
+        let (Some(u), Some(d)) = (unit, du) else {
+            return None;
         };
         units
             .iter()
             .find(|un| &un.name == u)
             .and_then(|un| un.display_units.iter().find(|dd| &dd.name == d))
-            .map(|dd| format!("{} {}", dd.factor * x + dd.offset, esc(d)))
-            .unwrap_or_default()
+            .map(|dd| (dd.name.clone(), dd.factor, dd.offset))
     };
     let mut h = String::new();
     let title = esc(&md.model_name);
+    let cs = &md.co_simulation;
+    let id = esc(&cs.model_identifier);
     let _ = write!(
         h,
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{title}</title>\n\
          <style>body{{font-family:sans-serif;max-width:75em;margin:2em auto}}\
-         table{{border-collapse:collapse}}td,th{{border:1px solid #aaa;padding:2px 6px;text-align:left}}\
+         table{{border-collapse:collapse;margin-bottom:1em}}td,th{{border:1px solid #aaa;padding:2px 6px;text-align:left}}\
          th{{background:#eee}}</style>\n</head>\n<body>\n<h1>{title}</h1>\n<p>{}</p>\n",
         esc(md.description.as_deref().unwrap_or(""))
     );
-    let _ = writeln!(
-        h,
-        "<p>FMI {} co-simulation, model identifier <code>{}</code>, version {}, GUID <code>{}</code>.</p>",
-        esc(&md.fmi_version),
-        esc(&md.co_simulation.model_identifier),
-        esc(md.version.as_deref().unwrap_or("")),
-        esc(&md.guid)
+    let _ = writeln!(h, "<p>Reproduces: {}.</p>", esc(PAPER_REFERENCE));
+
+    // ---- the FMU: interfaces, platforms, identity
+    h.push_str("<h2>FMU</h2>\n<table>\n<tbody>\n");
+    let mut row = |k: &str, v: String| {
+        let _ = writeln!(h, "<tr><th>{k}</th><td>{v}</td></tr>");
+    };
+    row("FMI version", esc(&md.fmi_version));
+    row(
+        "interfaces",
+        "Co-Simulation (model identifier <code>".to_string()
+            + &id
+            + "</code>); Model Exchange is not provided",
     );
+    let plats: Vec<String> = platforms
+        .iter()
+        .map(|p| {
+            format!(
+                "{} (<code>binaries/{}/{}</code>)",
+                esc(p),
+                esc(p),
+                esc(&library_name(p, &cs.model_identifier))
+            )
+        })
+        .collect();
+    row("platforms", plats.join(", "));
+    row("version", esc(md.version.as_deref().unwrap_or("")));
+    row("GUID", format!("<code>{}</code>", esc(&md.guid)));
+    if let Some(a) = &md.author {
+        row("author", esc(a));
+    }
+    if let Some(l) = &md.license {
+        row("license", esc(l));
+    }
+    if let Some(g) = &md.generation_tool {
+        row("generation tool", esc(g));
+    }
     if let Some(de) = &md.default_experiment {
-        let _ = writeln!(
-            h,
-            "<p>Default experiment: {} s to {} s, communication step {} s.</p>",
-            num(de.start_time),
-            num(de.stop_time),
-            num(de.step_size)
+        row(
+            "default experiment",
+            format!(
+                "{} s to {} s, communication step {} s",
+                num(de.start_time),
+                num(de.stop_time),
+                num(de.step_size)
+            ),
         );
     }
-    for (causality, heading) in [
+    h.push_str("</tbody>\n</table>\n");
+
+    // ---- the interface: inputs and outputs by name
+    let names = |c: &str| -> String {
+        let v: Vec<String> = md
+            .model_variables
+            .variables
+            .iter()
+            .filter(|v| causality(v.causality) == c)
+            .map(|v| format!("<code>{}</code>", esc(&v.name)))
+            .collect();
+        if v.is_empty() {
+            "none".to_string()
+        } else {
+            v.join(", ")
+        }
+    };
+    let _ = writeln!(
+        h,
+        "<h2>Interface</h2>\n<p>Inputs: {}.</p>\n<p>Outputs: {}.</p>",
+        names("input"),
+        names("output")
+    );
+
+    // ---- capability flags of <CoSimulation>
+    h.push_str(
+        "<h2>Capability flags</h2>\n<table>\n<thead>\n<tr><th>flag</th><th>value</th></tr>\n</thead>\n<tbody>\n",
+    );
+    let order = cs.max_output_derivative_order.to_string();
+    for (flag, value) in [
+        ("needsExecutionTool", yes_no(cs.needs_execution_tool)),
+        (
+            "canHandleVariableCommunicationStepSize",
+            yes_no(cs.can_handle_variable_communication_step_size),
+        ),
+        ("canInterpolateInputs", yes_no(cs.can_interpolate_inputs)),
+        ("maxOutputDerivativeOrder", order.as_str()),
+        ("canRunAsynchronuously", yes_no(cs.can_run_asynchronuously)),
+        (
+            "canBeInstantiatedOnlyOncePerProcess",
+            yes_no(cs.can_be_instantiated_only_once_per_process),
+        ),
+        (
+            "canNotUseMemoryManagementFunctions",
+            yes_no(cs.can_not_use_memory_management_functions),
+        ),
+        ("canGetAndSetFMUstate", yes_no(cs.can_get_and_set_fmu_state)),
+        ("canSerializeFMUstate", yes_no(cs.can_serialize_fmu_state)),
+        (
+            "providesDirectionalDerivative",
+            yes_no(cs.provides_directional_derivative),
+        ),
+    ] {
+        let _ = writeln!(h, "<tr><td><code>{flag}</code></td><td>{value}</td></tr>");
+    }
+    h.push_str("</tbody>\n</table>\n");
+
+    // ---- the variables, by causality
+    for (c, heading) in [
         ("input", "Inputs"),
         ("output", "Outputs"),
         ("parameter", "Parameters"),
         ("calculatedParameter", "Calculated parameters"),
         ("local", "Local variables"),
     ] {
-        let vars: Vec<_> = md
+        let vars: Vec<&ScalarVariable> = md
             .model_variables
             .variables
             .iter()
-            .filter(|v| serde_plain_causality(v.causality) == causality)
+            .filter(|v| causality(v.causality) == c)
             .collect();
         if vars.is_empty() {
             continue;
         }
         let _ = writeln!(
             h,
-            "<h2>{heading}</h2>\n<table>\n<tr><th>name</th><th>type</th><th>variability</th>\
-             <th>start</th><th>unit</th><th>start (display)</th><th>min</th><th>max</th><th>description</th></tr>"
+            "<h2>{heading}</h2>\n<table>\n<thead>\n<tr><th>name</th><th>type</th><th>variability</th>\
+             <th>start</th><th>unit</th><th>min</th><th>max</th><th>start (display unit)</th>\
+             <th>range (display unit)</th><th>description</th></tr>\n</thead>\n<tbody>"
         );
         for v in vars {
-            let (ty, start, unit, min, max, shown) = match &v.kind {
-                VariableKind::Real(r) => (
-                    "Real".to_string(),
-                    num(r.start),
-                    r.unit.clone().unwrap_or_default(),
-                    num(r.min),
-                    num(r.max),
-                    disp(&r.unit, &r.display_unit, r.start),
-                ),
+            let (ty, start, unit, min, max, shown, range) = match &v.kind {
+                VariableKind::Real(r) => {
+                    let d = display(&r.unit, &r.display_unit);
+                    let conv = |x: Option<f64>| {
+                        d.as_ref()
+                            .zip(x)
+                            .map(|((_, f, o), x)| display_number(f * x + o))
+                    };
+                    let du = d.as_ref().map(|(n, _, _)| esc(n)).unwrap_or_default();
+                    let shown = conv(r.start)
+                        .map(|s| format!("{s} {du}"))
+                        .unwrap_or_default();
+                    let range = match (d.is_some(), conv(r.min), conv(r.max)) {
+                        (true, Some(a), Some(b)) => format!("{a} .. {b} {du}"),
+                        (true, Some(a), None) => format!("&gt;= {a} {du}"),
+                        (true, None, Some(b)) => format!("&lt;= {b} {du}"),
+                        _ => String::new(),
+                    };
+                    (
+                        "Real".to_string(),
+                        num(r.start),
+                        r.unit.clone().unwrap_or_default(),
+                        num(r.min),
+                        num(r.max),
+                        shown,
+                        range,
+                    )
+                }
                 VariableKind::Integer(i) => (
                     "Integer".to_string(),
                     i.start.map(|x| x.to_string()).unwrap_or_default(),
@@ -94,10 +256,12 @@ pub fn to_html(md: &ModelDescription) -> String {
                     i.min.map(|x| x.to_string()).unwrap_or_default(),
                     i.max.map(|x| x.to_string()).unwrap_or_default(),
                     String::new(),
+                    String::new(),
                 ),
                 VariableKind::Boolean(b) => (
                     "Boolean".to_string(),
                     b.start.map(|x| x.to_string()).unwrap_or_default(),
+                    String::new(),
                     String::new(),
                     String::new(),
                     String::new(),
@@ -110,13 +274,15 @@ pub fn to_html(md: &ModelDescription) -> String {
                     String::new(),
                     String::new(),
                     String::new(),
+                    String::new(),
                 ),
                 VariableKind::Enumeration(e) => {
-                    let item = md
+                    let ty = md
                         .type_definitions
                         .simple_types
                         .iter()
-                        .find(|t| t.name == e.declared_type)
+                        .find(|t| t.name == e.declared_type);
+                    let item = ty
                         .and_then(|t| {
                             t.enumeration
                                 .items
@@ -125,11 +291,7 @@ pub fn to_html(md: &ModelDescription) -> String {
                                 .map(|it| it.name.clone())
                         })
                         .unwrap_or_default();
-                    let items = md
-                        .type_definitions
-                        .simple_types
-                        .iter()
-                        .find(|t| t.name == e.declared_type)
+                    let items = ty
                         .map(|t| {
                             t.enumeration
                                 .items
@@ -145,32 +307,34 @@ pub fn to_html(md: &ModelDescription) -> String {
                         String::new(),
                         e.min.map(|x| x.to_string()).unwrap_or_default(),
                         e.max.map(|x| x.to_string()).unwrap_or_default(),
-                        items,
+                        String::new(),
+                        esc(&items),
                     )
                 }
             };
             let _ = writeln!(
                 h,
                 "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
-                 <td>{}</td><td>{}</td><td>{}</td></tr>",
+                 <td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
                 esc(&v.name),
                 esc(&ty),
-                serde_plain_variability(v.variability),
+                variability(v.variability),
                 esc(&start),
                 esc(&unit),
-                shown,
                 esc(&min),
                 esc(&max),
+                shown,
+                range,
                 esc(v.description.as_deref().unwrap_or(""))
             );
         }
-        h.push_str("</table>\n");
+        h.push_str("</tbody>\n</table>\n");
     }
     h.push_str("</body>\n</html>\n");
     h
 }
 
-fn serde_plain_causality(c: crate::Causality) -> &'static str {
+fn causality(c: crate::Causality) -> &'static str {
     use crate::Causality::*;
     match c {
         Parameter => "parameter",
@@ -182,7 +346,7 @@ fn serde_plain_causality(c: crate::Causality) -> &'static str {
     }
 }
 
-fn serde_plain_variability(v: crate::Variability) -> &'static str {
+fn variability(v: crate::Variability) -> &'static str {
     use crate::Variability::*;
     match v {
         Constant => "constant",
@@ -190,5 +354,107 @@ fn serde_plain_variability(v: crate::Variability) -> &'static str {
         Tunable => "tunable",
         Discrete => "discrete",
         Continuous => "continuous",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Significant digits of a plain or exponent decimal string.
+    fn significant_digits(s: &str) -> usize {
+        let mantissa = s.split('e').next().unwrap();
+        let digits: String = mantissa.chars().filter(|c| c.is_ascii_digit()).collect();
+        digits
+            .trim_start_matches('0')
+            .trim_end_matches('0')
+            .len()
+            .max(1)
+    }
+
+    #[test]
+    fn display_numbers_lose_floating_point_noise() {
+        // the values the documentation showed before (issue: 200.00000000000003 bar etc.)
+        assert_eq!(display_number(2e7 * 1e-5), "200");
+        assert_eq!(display_number(200.00000000000003), "200");
+        assert_eq!(display_number(29.999999999999996), "30");
+        assert_eq!(display_number(7000.000000000001), "7000");
+        assert_eq!(display_number(0.1 + 0.2), "0.3");
+        assert_eq!(display_number(-0.0), "0");
+        assert_eq!(display_number(0.0), "0");
+        assert_eq!(display_number(2.5e-121), "2.5e-121");
+        assert_eq!(display_number(1e20), "1e20");
+        // 10 significant digits survive, the 11th is rounded
+        assert_eq!(display_number(1.234567891), "1.234567891");
+        assert_eq!(display_number(1.23456789149), "1.234567891");
+        assert_eq!(display_number(176.71458676442586), "176.7145868");
+        assert_eq!(display_number(-0.31), "-0.31");
+        for x in [
+            1.0 / 3.0,
+            std::f64::consts::PI * 1e6,
+            std::f64::consts::E * 1e-3,
+            40e-3 / 60.0 * 60000.0,
+            0.15f64.powi(2) * std::f64::consts::FRAC_PI_4 * 1e4,
+        ] {
+            let s = display_number(x);
+            assert!(significant_digits(&s) <= 10, "{x} -> {s}");
+            let back: f64 = s.parse().unwrap();
+            assert!((back - x).abs() <= 1e-9 * x.abs(), "{x} -> {s}");
+        }
+    }
+
+    fn sample() -> ModelDescription {
+        let xml = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="M &amp; N" guid="{g}" description="a &lt;test&gt;" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="M" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="false" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/><DisplayUnit name="bar" factor="0.00001" offset="0"/></Unit>
+    <Unit name="rad"><BaseUnit rad="1"/><DisplayUnit name="deg" factor="57.29577951308232" offset="0"/></Unit>
+  </UnitDefinitions>
+  <ModelVariables>
+    <ScalarVariable name="p" valueReference="0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Pa" displayUnit="bar" min="0" max="70000000" start="20000000"/>
+    </ScalarVariable>
+    <ScalarVariable name="a" valueReference="1" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" displayUnit="deg" start="0.5235987755982988"/>
+    </ScalarVariable>
+    <ScalarVariable name="y" valueReference="2" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure><Outputs><Unknown index="3" dependencies=""/></Outputs></ModelStructure>
+</fmiModelDescription>"#;
+        crate::read(xml).unwrap()
+    }
+
+    #[test]
+    fn page_states_platforms_interfaces_flags_reference_and_rounded_display_values() {
+        let md = sample();
+        let h = to_html(&md, &["linux64", "win64"]);
+        assert!(h.contains("<title>M &amp; N</title>"));
+        assert!(h.contains("a &lt;test&gt;"));
+        assert!(
+            h.contains("linux64 (<code>binaries/linux64/M.so</code>)"),
+            "{h}"
+        );
+        assert!(
+            h.contains("win64 (<code>binaries/win64/M.dll</code>)"),
+            "{h}"
+        );
+        assert!(h.contains("Co-Simulation"));
+        assert!(h.contains("<tr><td><code>canSerializeFMUstate</code></td><td>false</td></tr>"));
+        assert!(h.contains("<tr><td><code>canGetAndSetFMUstate</code></td><td>true</td></tr>"));
+        assert!(h.contains("Appl. Sci. 2020, 10(21), 7847"));
+        // exact SI values as in the XML, display values rounded
+        assert!(h.contains("<td>20000000</td>"));
+        assert!(h.contains("200 bar"), "{h}");
+        assert!(h.contains("0 .. 700 bar"), "{h}");
+        assert!(h.contains("30 deg"), "{h}");
+        assert!(!h.contains("0000000001") && !h.contains("99999999"), "{h}");
+        assert!(h.contains("Outputs: <code>y</code>."));
+        assert!(h.contains("Inputs: none."));
+        // only one platform given: no other is claimed
+        let h1 = to_html(&md, &["linux64"]);
+        assert!(!h1.contains("win64"));
     }
 }

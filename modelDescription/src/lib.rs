@@ -10,7 +10,7 @@ mod html;
 mod units;
 mod xml;
 
-pub use html::to_html;
+pub use html::{display_number, to_html, PAPER_REFERENCE};
 pub use units::{BaseUnit, DisplayUnit, Unit};
 pub use xml::{read, write, XmlError};
 
