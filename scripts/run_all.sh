@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # Main job: venv, FMU build, validation, standalone runs, all scenarios, robustness, tables, figures.
-#   bash scripts/run_all.sh            # full 1000 s runs (14 runs, about 1 min on 2 cores + the build)
+#   bash scripts/run_all.sh            # full 1000 s runs (16 runs, about 1 min on 2 cores + the build)
 #   T_END=200 bash scripts/run_all.sh  # shorter runs (metrics window = last 20 %)
 # Results go to results/ (tables metrics.md/.csv/.json, robustness.*, runs/, figures/).
+# The Python side is the package knuckle_cosim (scripts/knuckle_cosim, python -m knuckle_cosim --help).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 T_END=${T_END:-1000}
 
-# 1. venv (scripts/venv.sh creates it, and re-installs when requirements.txt changes)
+# 1. venv (scripts/venv.sh creates it, and re-installs when requirements.txt or pyproject.toml change)
 PY=$(bash scripts/venv.sh)
 export MPLBACKEND=Agg
 
@@ -19,12 +20,12 @@ done
 
 mkdir -p results
 # 3. validation (non-zero exit on any problem) and the standalone fmpy runs
-"$PY" scripts/standalone.py --out results
+"$PY" -m knuckle_cosim validate --out results
 
-# 4. all scenarios and the robustness comparison (2 worker processes), tables
-"$PY" scripts/scenarios.py --t-end "$T_END" --out results
+# 4. all scenarios and the robustness comparison (one worker process per core), tables
+"$PY" -m knuckle_cosim scenarios --t-end "$T_END" --out results
 
 # 5. figures
-"$PY" scripts/figures.py --results results
+"$PY" -m knuckle_cosim figures --results results
 
 echo "run_all: done; tables in results/metrics.md and results/robustness.md, figures in results/figures/"

@@ -1,20 +1,20 @@
-"""Shared fixtures: the packaged FMUs in target/fmu/ (built with scripts/build_fmus.sh if missing)."""
+"""Shared fixtures: the packaged FMUs in target/fmu/ (built with scripts/build_fmus.sh if missing).
 
-import sys
-from pathlib import Path
+The tools under test are the package knuckle_cosim (scripts/knuckle_cosim), installed editable
+into the venv by scripts/venv.sh.
+"""
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(REPO / "scripts"))
-
-import fmuio  # noqa: E402
+from knuckle_cosim import fmu as fmuio
 
 
 @pytest.fixture(scope="session")
 def fmus():
     fmuio.build_fmus()
-    return {"ctrl": fmuio.CTRL_FMU, "plant": fmuio.PLANT_FMU}
+    from knuckle_cosim import CTRL_FMU, PLANT_FMU
+
+    return {"ctrl": CTRL_FMU, "plant": PLANT_FMU}
 
 
 @pytest.fixture(scope="session")

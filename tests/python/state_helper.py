@@ -12,8 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "scripts"))
-import fmuio  # noqa: E402
+from knuckle_cosim import fmu as fmuio
 
 
 def main(argv):

@@ -1,4 +1,4 @@
-"""Shortened closed loop (120 s, nominal plant) through scripts/cosim.py's fmpy master.
+"""Shortened closed loop (120 s, nominal plant) through the fmpy master of knuckle_cosim.
 
 * fixed gain: the RMS position error over two full path cycles (37.7-109 s) lies in the
   spec §6.3 band for the fixed gain, 1.8-3.0 mm;
@@ -14,8 +14,7 @@ import math
 import numpy as np
 import pytest
 
-import cosim
-import metrics
+from knuckle_cosim import cosim, metrics
 
 T_END = 120.0
 PERIOD = 2 * ((0.52 - 0.06) / 0.03 + 0.5 + 2.0)  # 35.667 s (spec §6.1)
@@ -33,8 +32,8 @@ def rms_mm(res, t0, t1):
 @pytest.fixture(scope="module")
 def runs(fmus):
     out = {}
-    for law, value in (("fixed", 1), ("mit_differential", 4), ("sign_sign_differential", 5)):
-        out[law] = cosim.run_closed_loop({"law": value}, {}, t_end=T_END, h=1e-3, progress=False,
+    for law in ("fixed", "mit_differential", "sign_sign_differential"):
+        out[law] = cosim.run_closed_loop({"law": law}, {}, t_end=T_END, h=1e-3,
                                          ctrl_fmu=fmus["ctrl"], plant_fmu=fmus["plant"], label=law)
     return out
 
@@ -79,7 +78,7 @@ def test_adaptive_bounded_and_adapting_towards_theory(runs, law):
 
 
 def test_jacobi_matches_gauss_seidel(fmus, runs):
-    res = cosim.run_closed_loop({"law": 1}, {}, t_end=T_END, h=1e-3, scheme="jacobi", progress=False,
+    res = cosim.run_closed_loop({"law": "fixed"}, {}, t_end=T_END, h=1e-3, scheme="jacobi",
                                 ctrl_fmu=fmus["ctrl"], plant_fmu=fmus["plant"])
     a, b = rms_mm(runs["fixed"], *CYCLES), rms_mm(res, *CYCLES)
     assert abs(b - a) / a < 0.05, f"GS {a:.3f} mm vs Jacobi {b:.3f} mm"
@@ -101,8 +100,8 @@ def test_unstable_cbv_settings_show_limit_cycle(fmus):
     """Spec §5.3/§8.14: with psi = 4, dp_cb = 20 bar, tau_cb = 0.02 s (Hopsan-like) the
     meter-in compensator + CBV under an overrunning load oscillates: ripple > 10 mm/s
     (reference 37 mm/s), while the defaults stay below 1 mm/s (test above)."""
-    res = cosim.run_closed_loop({"law": 1}, {"psi": 4.0, "dp_cb": 20e5, "tau_cb": 0.02}, t_end=2.0 + 2 * PERIOD,
-                                h=1e-3, progress=False, ctrl_fmu=fmus["ctrl"], plant_fmu=fmus["plant"])
+    res = cosim.run_closed_loop({"law": "fixed"}, {"psi": 4.0, "dp_cb": "20 bar", "tau_cb": 0.02},
+                                t_end=2.0 + 2 * PERIOD, h=1e-3, ctrl_fmu=fmus["ctrl"], plant_fmu=fmus["plant"])
     m = res.t >= 2.0 + PERIOD
     ripple = metrics.velocity_ripple(res.plant["v"][m], res.ctrl["v_ref"][m])
     assert ripple > 10e-3, f"velocity ripple {1e3 * ripple:.2f} mm/s"

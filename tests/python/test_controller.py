@@ -19,8 +19,8 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.model_description import read_model_description
 
-import fmuio
-from reference import Path
+from knuckle_cosim import fmu as fmuio
+from knuckle_cosim.reference import Path
 
 H = 1e-3
 T_END = 4.0
@@ -33,7 +33,7 @@ Q_MAX = 40e-3 / 60
 OUTPUTS = ["u", "x_ref", "v_ref", "e", "u_ff", "u_fb", "z_ff_pos", "z_ff_neg"]
 
 
-reference = Path(X_HI, X_LO, V_MAX, T_RAMP, T_DWELL, T_HOLD)  # spec §6.1 formulas, in scripts/
+reference = Path(X_HI, X_LO, V_MAX, T_RAMP, T_DWELL, T_HOLD)  # spec §6.1 formulas (knuckle_cosim.reference)
 
 
 def x_input(t):

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from fmpy import simulate_fmu
 
-import fmuio
+from knuckle_cosim import fmu as fmuio
 
 A = math.pi * 0.15**2 / 4  # piston area (paper Table 1)
 A_A = math.pi * (0.15**2 - 0.10**2) / 4  # annulus area

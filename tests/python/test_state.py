@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import fmuio
+from knuckle_cosim import fmu as fmuio
 
 HERE = Path(__file__).resolve().parent
 H = 1e-3

@@ -1,14 +1,13 @@
-#!/usr/bin/env python3
 """Figures of the reproduction (paper Figs. 15-21 and 23-27) from results/runs/*.npz.
 
-Writes PNG files under results/figures/ (matplotlib Agg backend). Run scripts/scenarios.py first.
+Writes PNG files under results/figures/ (matplotlib Agg backend); run the scenarios first. The
+laws are the items of the controller's ControlLaw enumeration, titled by their descriptions.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
-import sys
+import re
 from pathlib import Path
 
 import matplotlib
@@ -16,20 +15,21 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from fmpy.model_description import read_model_description  # noqa: E402
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import fmuio  # noqa: E402
+from . import CTRL_FMU, RESULTS  # noqa: E402
 
-RESULTS = fmuio.REPO / "results"
 BAND_MM = 6.0  # the paper's +-6 mm bound (Figs. 16, 19)
+# The paper's figure numbers (error, states) of the runs it shows.
+PAPER_FIGS = {("nominal", "mit_differential"): (16, 17), ("nominal", "sign_sign_differential"): (19, 20),
+              ("lab", "mit_differential"): (23, 24), ("lab", "sign_sign_differential"): (25, 26)}
 
-TITLES = {
-    "fixed": "fixed gain",
-    "mit_differential": "differential MIT rule",
-    "sign_sign_differential": "differential sign-sign",
-    "mit": "MIT rule (single state)",
-    "sign_sign": "sign-sign (single state)",
-}
+
+def law_titles(ctrl_fmu=CTRL_FMU):
+    """ControlLaw item name -> short title from its description (up to the first ',' or '(')."""
+    md = read_model_description(str(ctrl_fmu))
+    law = next(v for v in md.modelVariables if v.name == "law")
+    return {i.name: re.split(r",| \(", i.description or i.name)[0].strip() for i in law.declaredType.items}
 
 
 def load(runs, label):
@@ -51,7 +51,6 @@ def save(fig, path):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
-    print(f"wrote {path}")
 
 
 def fig_reference(d, path, t_max=80.0):
@@ -151,15 +150,18 @@ def fig_robustness(runs, path):
     save(fig, path)
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--results", type=Path, default=RESULTS)
-    a = ap.parse_args(argv)
+def add_arguments(ap):
+    ap.add_argument("--results", type=Path, default=RESULTS,
+                    help="results directory with runs/*.npz and metrics.json (default results/)")
+
+
+def run(a):
     runs = a.results / "runs"
     out = a.results / "figures"
     out.mkdir(parents=True, exist_ok=True)
     mpath = a.results / "metrics.json"
     rows = json.loads(mpath.read_text()) if mpath.is_file() else []
+    titles = law_titles()
     made = 0
     nom = load(runs, "nominal_mit_differential")
     fixed_nom = load(runs, "nominal_fixed")
@@ -167,23 +169,21 @@ def main(argv=None):
         fig_reference(fixed_nom, out / "fig15_references.png")
         made += 1
     if nom is not None:
-        fig_u(nom, out / "fig18_uff_ufb_nominal_mit.png", "Feedforward vs feedback, nominal, differential MIT")
+        fig_u(nom, out / "fig18_uff_ufb_nominal_mit.png", f"Feedforward vs feedback, nominal, {titles['mit_differential']}")
         made += 1
-    for scen, figs in (
-        ("nominal", {"mit_differential": (16, 17), "sign_sign_differential": (19, 20),
-                     "mit": (None, None), "sign_sign": (None, None)}),
-        ("lab", {"mit_differential": (23, 24), "sign_sign_differential": (25, 26),
-                 "mit": (None, None), "sign_sign": (None, None)}),
-    ):
-        for law, (fe, fz) in figs.items():
+    for scen in ("nominal", "lab"):
+        for law, title in titles.items():
+            if law == "fixed":
+                continue
             d = load(runs, f"{scen}_{law}")
             if d is None:
                 continue
+            fe, fz = PAPER_FIGS.get((scen, law), (None, None))
             tag = f"fig{fe}_" if fe else ""
-            fig_error(d, out / f"{tag}error_{scen}_{law}.png", f"Position error, {scen}, {TITLES[law]}")
+            fig_error(d, out / f"{tag}error_{scen}_{law}.png", f"Position error, {scen}, {title}")
             zp, zn = theory(rows, scen, law)
             tag = f"fig{fz}_" if fz else ""
-            fig_states(d, out / f"{tag}states_{scen}_{law}.png", f"Feedforward states, {scen}, {TITLES[law]}", zp, zn)
+            fig_states(d, out / f"{tag}states_{scen}_{law}.png", f"Feedforward states, {scen}, {title}", zp, zn)
             made += 2
         fixed = load(runs, f"{scen}_fixed")
         adap = load(runs, f"{scen}_mit_differential")
@@ -191,14 +191,10 @@ def main(argv=None):
             num = 21 if scen == "nominal" else 27
             fig_compare(fixed, adap, out / f"fig{num}_fixed_vs_mit_{scen}.png",
                         f"Fixed vs adaptive position error around t = 800 s, {scen}")
-            fig_error(fixed, out / f"error_{scen}_fixed.png", f"Position error, {scen}, fixed gain")
+            fig_error(fixed, out / f"error_{scen}_fixed.png", f"Position error, {scen}, {titles['fixed']}")
             made += 2
     if load(runs, "nominal_mit_differential_jacobi_1ms") is not None:
         fig_robustness(runs, out / "robustness_mit.png")
         made += 1
     print(f"{made} figures in {out}")
     return 0 if made else 1
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,27 +1,23 @@
-#!/usr/bin/env python3
 """Standalone checks of each FMU with fmpy: validate_fmu, then simulate_fmu with an input signal.
 
 * ``fmpy.validate_fmu`` on both FMUs: every problem is printed; exit status 1 if there is any.
-* Controller alone: input x(t) = x_ref(t - 0.3 s) (a structured numpy array), 40 s at 1 ms; the outputs are written to results/standalone_controller.csv.
+* Controller alone: input x(t) = x_ref(t - 0.3 s) (a structured numpy array), 40 s at 1 ms, with
+  the default law and with the fixed law; results/standalone_controller{,_fixed}.csv.
 * Plant alone: input u(t) = 0 / -0.5 / 0 / +0.5 / 0 (30 s at 10 ms); the mean speeds of the two
   motion phases and their ratio are printed; results/standalone_plant.csv.
 """
 
 from __future__ import annotations
 
-import argparse
-import sys
 from pathlib import Path
 
 import numpy as np
 from fmpy import simulate_fmu
+from fmpy.model_description import read_model_description
 from fmpy.validation import validate_fmu
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import fmuio  # noqa: E402
-import reference  # noqa: E402
-
-RESULTS = fmuio.REPO / "results"
+from . import CTRL_FMU, PLANT_FMU, RESULTS, reference
+from .fmu import input_signal
 
 
 def validate(paths):
@@ -40,16 +36,21 @@ def write_csv(res, path):
     names = res.dtype.names
     data = np.column_stack([res[n].astype(float) for n in names])
     np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt="%.9g")
-    print(f"wrote {path}")
 
 
-def controller_run(fmu=fmuio.CTRL_FMU, t_end=40.0, lag=0.3, law=None):
+def law_value(fmu, item):
+    """The value of ControlLaw item ``item`` in the controller's model description."""
+    law = next(v for v in read_model_description(str(fmu)).modelVariables if v.name == "law")
+    return next(int(i.value) for i in law.declaredType.items if i.name == item)
+
+
+def controller_run(fmu=CTRL_FMU, t_end=40.0, lag=0.3, law=None):
     """Controller alone: x(t) = x_ref(t - lag), a cylinder that follows the path 0.3 s late."""
     t = np.arange(0.0, t_end + 1e-9, 0.01)
     x = np.array([reference.DEFAULT(max(ti - lag, 0.0))[0] for ti in t])
-    sig = fmuio.input_signal(fmu, t, x=x)
+    sig = input_signal(fmu, t, x=x)
     out = ["u", "x_ref", "v_ref", "e", "u_ff", "u_fb", "z_ff_pos", "z_ff_neg"]
-    sv = {} if law is None else {"law": law}
+    sv = {} if law is None else {"law": law_value(fmu, law)}
     res = simulate_fmu(str(fmu), start_time=0.0, stop_time=t_end, output_interval=1e-3, input=sig, output=out,
                        start_values=sv)
     print(f"controller alone (law {law or 'default'}, x lags x_ref by {lag} s): {len(res)} samples, u in [{res['u'].min():.4f}, "
@@ -61,7 +62,7 @@ def controller_run(fmu=fmuio.CTRL_FMU, t_end=40.0, lag=0.3, law=None):
     return res
 
 
-def plant_run(fmu=fmuio.PLANT_FMU, t_end=30.0):
+def plant_run(fmu=PLANT_FMU, t_end=30.0):
     """Plant alone, open loop: u = 0 (2 s), -0.5 (10 s), 0 (3 s), +0.5 (10 s), 0 (5 s)."""
     seg = [(0.0, 0.0), (2.0, -0.5), (12.0, 0.0), (15.0, 0.5), (25.0, 0.0)]
     times, values = [], []
@@ -73,7 +74,7 @@ def plant_run(fmu=fmuio.PLANT_FMU, t_end=30.0):
         values.append(u)
     times.append(t_end)
     values.append(seg[-1][1])
-    sig = fmuio.input_signal(fmu, times, u=np.array(values))
+    sig = input_signal(fmu, times, u=np.array(values))
     out = ["x", "v", "p_A", "p_B", "p_A1", "p_B1", "u_s", "Q_in"]
     res = simulate_fmu(str(fmu), start_time=0.0, stop_time=t_end, output_interval=0.01, input=sig, output=out)
     t, x = res["time"], res["x"]
@@ -90,19 +91,19 @@ def plant_run(fmu=fmuio.PLANT_FMU, t_end=30.0):
     return res
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--out", type=Path, default=RESULTS)
-    a = ap.parse_args(argv)
-    bad = validate([fmuio.CTRL_FMU, fmuio.PLANT_FMU])
-    write_csv(controller_run(), a.out / "standalone_controller.csv")
-    write_csv(controller_run(law=1), a.out / "standalone_controller_fixed.csv")
-    write_csv(plant_run(), a.out / "standalone_plant.csv")
+def add_arguments(ap):
+    ap.add_argument("--out", type=Path, default=RESULTS, help="where the CSV files go (default results/)")
+
+
+def run(a):
+    bad = validate([CTRL_FMU, PLANT_FMU])
+    files = [a.out / "standalone_controller.csv", a.out / "standalone_controller_fixed.csv",
+             a.out / "standalone_plant.csv"]
+    write_csv(controller_run(), files[0])
+    write_csv(controller_run(law="fixed"), files[1])
+    write_csv(plant_run(), files[2])
+    print(f"wrote {', '.join(f.name for f in files)} in {a.out}")
     if bad:
         print(f"FAILED: {bad} validation problem(s)")
         return 1
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -3,6 +3,9 @@
 The tracking error used is the controller's own output e = x_ref(t_i) - x(t_i), the error it
 measures at its sample t_i (sample-and-hold semantics: the sample at t_i is the output after
 doStep(t_i, h), recorded at t_{i+1}). The paper's error is this measured error.
+
+The law's name is the ControlLaw item the controller reports (``Result.ctrl_info["law_name"]``,
+read from the FMU and its model description).
 """
 
 from __future__ import annotations
@@ -10,9 +13,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-
-LAW_NAMES = {1: "fixed", 2: "mit", 3: "sign_sign", 4: "mit_differential", 5: "sign_sign_differential"}
-
 
 def settle_time(t, z, band=0.02):
     """First time after which z stays within +-band*|z_final| of its final value z[-1]."""
@@ -54,10 +54,9 @@ def compute(res, window=(800.0, 1000.0), band=0.02) -> dict:
     e = res.ctrl["e"]
     m = _window_mask(t, window)
     info = res.ctrl_info
-    law = int(info.get("law", 0))
     out = {
         "label": res.label,
-        "law": LAW_NAMES.get(law, str(law)),
+        "law": info.get("law_name", str(info.get("law", ""))),
         "scheme": res.scheme,
         "h_s": res.h,
         "t_end_s": float(t[-1]),
@@ -81,7 +80,7 @@ def compute(res, window=(800.0, 1000.0), band=0.02) -> dict:
         out["z_ff_neg_theory"] = zn_th
         out["z_ff_pos_diff_pct"] = 100.0 * (zp[-1] - zp_th) / zp_th
         out["z_ff_neg_diff_pct"] = 100.0 * (zn[-1] - zn_th) / zn_th
-        adaptive = law != 1
+        adaptive = bool(np.ptp(zp) > 0 or np.ptp(zn) > 0)  # the fixed law's gains never move
         out["t_band_z_pos_s"] = settle_time(t, zp, band) if adaptive else math.nan
         out["t_band_z_neg_s"] = settle_time(t, zn, band) if adaptive else math.nan
         out["z_ratio_neg_pos"] = float(zn[-1] / zp[-1]) if zp[-1] != 0 else math.nan
