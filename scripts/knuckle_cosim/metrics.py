@@ -5,7 +5,8 @@ measures at its sample t_i (sample-and-hold semantics: the sample at t_i is the 
 doStep(t_i, h), recorded at t_{i+1}). The paper's error is this measured error.
 
 The law's name is the ControlLaw item the controller reports (``Result.ctrl_info["law_name"]``,
-read from the FMU and its model description).
+read from the FMU and its model description); the feedforward share counts the samples in the
+window while the reference moves (v_ref != 0), as the paper and the plant spec do.
 """
 
 from __future__ import annotations
@@ -85,9 +86,11 @@ def compute(res, window=(800.0, 1000.0), band=0.02) -> dict:
         out["t_band_z_neg_s"] = settle_time(t, zn, band) if adaptive else math.nan
         out["z_ratio_neg_pos"] = float(zn[-1] / zp[-1]) if zp[-1] != 0 else math.nan
         out["area_ratio"] = Aa / A if A and Aa else math.nan
-    if "u_ff" in res.ctrl and "u_fb" in res.ctrl:
-        sff = float(np.sum(np.abs(res.ctrl["u_ff"][m])))
-        sfb = float(np.sum(np.abs(res.ctrl["u_fb"][m])))
+    if "u_ff" in res.ctrl and "u_fb" in res.ctrl and "v_ref" in res.ctrl:
+        # share of |u_ff| in |u_ff| + |u_fb| while the reference moves (dwells excluded)
+        mv = m & (res.ctrl["v_ref"] != 0.0)
+        sff = float(np.sum(np.abs(res.ctrl["u_ff"][mv])))
+        sfb = float(np.sum(np.abs(res.ctrl["u_fb"][mv])))
         out["ff_share_pct"] = 100.0 * sff / (sff + sfb) if sff + sfb > 0 else math.nan
     if "u" in res.ctrl:
         out["u_saturated_pct"] = 100.0 * float(np.mean(np.abs(res.ctrl["u"]) >= 1.0 - 1e-12))

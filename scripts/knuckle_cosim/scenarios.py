@@ -171,7 +171,7 @@ def columns(window="800-1000 s"):
         ("t_band_z_pos_s", "z+ 2% band [s]", "{:.0f}"),
         ("t_band_z_neg_s", "z- 2% band [s]", "{:.0f}"),
         ("z_ratio_neg_pos", "z-/z+ (phi 0.556)", "{:.3f}"),
-        ("ff_share_pct", "ff share [%]", "{:.1f}"),
+        ("ff_share_pct", "ff share while moving (v_ref != 0) [%]", "{:.1f}"),
         ("max_abs_e_first100s_mm", "max abs e 0-100 s [mm]", "{:.1f}"),
         ("v_ripple_rms_mm_s", "v ripple cruise [mm/s]", "{:.2f}"),
         ("min_p_A_bar", "min p_A [bar]", "{:.1f}"),
