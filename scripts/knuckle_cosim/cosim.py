@@ -141,12 +141,14 @@ def run_closed_loop(
         # controller's first sample (t0) is computed from the plant's x(t0).
         plant.initialize(0.0, stop, plant_params)
         mark = len(log)
-        if p_get(pc, p_vrs, nps, rec_p.ctypes.data):
-            raise plant.failed("fmi2GetReal", 3, 0.0, mark)
+        s = p_get(pc, p_vrs, nps, rec_p.ctypes.data)
+        if s:
+            raise plant.failed("fmi2GetReal", s, 0.0, mark)
         x0 = float(rec_p[0, p_names.index("x")])
         ctrl.initialize(0.0, stop, ctrl_params, inputs={"x": x0})
-        if c_get(cc, c_vrs, ncs, rec_c.ctypes.data):
-            raise ctrl.failed("fmi2GetReal", 3, 0.0, mark)
+        s = c_get(cc, c_vrs, ncs, rec_c.ctypes.data)
+        if s:
+            raise ctrl.failed("fmi2GetReal", s, 0.0, mark)
         info = {k: ctrl.get(k) for k in CTRL_INFO if k in ctrl.vars}
         info["law"] = ctrl.get("law")
         info["law_name"] = ctrl.item_name("law")

@@ -17,6 +17,7 @@ from fmpy.model_description import read_model_description
 from fmpy.validation import validate_fmu
 
 from . import CTRL_FMU, PLANT_FMU, RESULTS, reference
+from .errors import UserError
 from .fmu import input_signal
 
 
@@ -96,6 +97,9 @@ def add_arguments(ap):
 
 
 def run(a):
+    for f in (CTRL_FMU, PLANT_FMU):
+        if not f.is_file():
+            raise UserError(f"FMU not found: {f} (build it with: bash scripts/build_fmus.sh)")
     bad = validate([CTRL_FMU, PLANT_FMU])
     files = [a.out / "standalone_controller.csv", a.out / "standalone_controller_fixed.csv",
              a.out / "standalone_plant.csv"]

@@ -6,12 +6,12 @@ into the venv by scripts/venv.sh.
 
 import pytest
 
-from knuckle_cosim import fmu as fmuio
+from knuckle_cosim.fmu import build_fmus
 
 
 @pytest.fixture(scope="session")
 def fmus():
-    fmuio.build_fmus()
+    build_fmus()
     from knuckle_cosim import CTRL_FMU, PLANT_FMU
 
     return {"ctrl": CTRL_FMU, "plant": PLANT_FMU}

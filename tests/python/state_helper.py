@@ -12,14 +12,14 @@ from pathlib import Path
 
 import numpy as np
 
-from knuckle_cosim import fmu as fmuio
+from knuckle_cosim.fmu import Slave
 
 
 def main(argv):
     fmu, state_file, in_file, out_file, h, in_name, *out_names = argv
     h = float(h)
     inputs = np.load(in_file)
-    s = fmuio.Slave(fmu, instance_name="restored")
+    s = Slave(fmu, instance_name="restored")
     try:
         s.initialize(0.0, None)
         state = s.fmu.deSerializeFMUstate(Path(state_file).read_bytes())

@@ -19,7 +19,7 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.model_description import read_model_description
 
-from knuckle_cosim import fmu as fmuio
+from knuckle_cosim.fmu import input_signal
 from knuckle_cosim.reference import Path
 
 H = 1e-3
@@ -84,7 +84,7 @@ def hand_controller(law, z_pos0, z_neg0, deadband=None):
 def run_fmu(path, start_values):
     t = np.arange(0.0, T_END + 1e-9, 0.1)
     t = np.union1d(t, [2.2])
-    sig = fmuio.input_signal(path, t, x=np.array([x_input(ti) for ti in t]))
+    sig = input_signal(path, t, x=np.array([x_input(ti) for ti in t]))
     return simulate_fmu(str(path), start_time=0.0, stop_time=T_END, output_interval=H, input=sig,
                         output=OUTPUTS, start_values=start_values)
 

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from fmpy import simulate_fmu
 
-from knuckle_cosim import fmu as fmuio
+from knuckle_cosim.fmu import input_signal
 
 A = math.pi * 0.15**2 / 4  # piston area (paper Table 1)
 A_A = math.pi * (0.15**2 - 0.10**2) / 4  # annulus area
@@ -24,7 +24,7 @@ DT = 0.01
 
 def plant_input(path, t_end, u):
     """Structured input array: u constant, the other inputs at their declared start values."""
-    return fmuio.input_signal(path, [0.0, t_end], u=u)
+    return input_signal(path, [0.0, t_end], u=u)
 
 
 def run(path, t_end, u, **start_values):

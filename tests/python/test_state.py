@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from knuckle_cosim import fmu as fmuio
+from knuckle_cosim.fmu import Slave
 
 HERE = Path(__file__).resolve().parent
 H = 1e-3
@@ -42,7 +42,7 @@ def test_serialized_state_restores_in_fresh_process(fmus, which, tmp_path):
     params, in_name, signal, out_names = CASES[which]
     t = np.arange(N_BEFORE + N_AFTER) * H
     u = signal(t)
-    s = fmuio.Slave(fmus[which], instance_name="original")
+    s = Slave(fmus[which], instance_name="original")
     try:
         s.initialize(0.0, None, params=params, inputs={in_name: float(u[0])})
         vr_in, vrs = s.vr(in_name), [s.vr(n) for n in out_names]
