@@ -24,8 +24,11 @@ def one_line_error(capsys, argv):
 
 CASES = {
     # argv after "run": fragments the one line must contain
-    "K_in=-1": (["--plant", "K_in=-1"], ["KnuckleCylinder.K_in = -1 refused", "allowed:",
-                                         "FMU: fmi2ExitInitializationMode: parameter K_in must be >= 0"]),
+    # refused at fmi2ExitInitializationMode today, at fmi2SetReal once the plant declares its ranges
+    "K_in=-1": (["--plant", "K_in=-1"], ["KnuckleCylinder.K_in = -1 refused", "allowed:", "FMU: fmi2"]),
+    "v_max=10 (refused at initialization)": (["--ctrl", "v_max=10"], [
+        "AdaptiveFeedforward.v_max = 10 refused", "allowed:", "m/s", "mm/s",
+        "FMU: fmi2ExitInitializationMode", "v_max"]),
     "law=foo": (["--ctrl", "law=foo"], ["AdaptiveFeedforward.law = foo", "not an item of ControlLaw",
                                         "1 fixed", "2 mit", "4 mit_differential", "5 sign_sign_differential"]),
     "kp=abc": (["--ctrl", "kp=abc"], ["AdaptiveFeedforward.kp = abc", "not a number", "allowed:", "1/m"]),
@@ -67,7 +70,7 @@ def test_real_process_exit_status_and_debug_traceback(fmus):
     cmd = [sys.executable, "-m", "knuckle_cosim", "run", "--plant", "K_in=-1", "--t-end", "1"]
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert p.returncode == 2 and p.stdout == ""
-    assert len(p.stderr.splitlines()) == 1 and p.stderr.count("must be >= 0") == 1, p.stderr
+    assert len(p.stderr.splitlines()) == 1 and p.stderr.count("K_in") == 2, p.stderr  # ours and the FMU's
     p = subprocess.run(cmd + ["--debug"], capture_output=True, text=True, timeout=120)
     assert p.returncode != 0 and "Traceback" in p.stderr and "UserError" in p.stderr
 

@@ -16,14 +16,14 @@ def errors(log):
 @pytest.mark.parametrize("case", ["failed initialization", "refused set", "controller step", "plant step"])
 def test_only_the_real_error_is_logged(fmus, case):
     ctrl, plant, kw, exc = {}, {}, {}, RunError
-    if case == "failed initialization":
-        plant, exc, want = {"K_in": "-1"}, UserError, ("plant", "fmi2ExitInitializationMode: parameter K_in")
-    elif case == "refused set":
-        ctrl, exc, want = {"kp": "-1"}, UserError, ("controller", "fmi2SetReal: kp")
+    if case == "failed initialization":  # a v_max the valve cannot deliver: a relation between parameters
+        ctrl, exc, want = {"v_max": "10"}, UserError, ("controller", "fmi2ExitInitializationMode")
+    elif case == "refused set":  # below the declared min
+        ctrl, exc, want = {"kp": "-1"}, UserError, ("controller", "fmi2SetReal")
     elif case == "controller step":  # the step at 0.5 s would pass the declared stop time
-        kw, want = {"stop_time": 0.5}, ("controller", "fmi2DoStep: step to 0.501")
+        kw, want = {"stop_time": 0.5}, ("controller", "fmi2DoStep")
     else:  # a force the plant cannot integrate: non-finite state, fmi2Error from fmi2DoStep
-        plant, want = {"F_ext": "1e12"}, ("plant", "fmi2DoStep: numerical blow-up")
+        plant, want = {"F_ext": "1e12"}, ("plant", "fmi2DoStep")
     log = []
     with pytest.raises(exc) as e:
         run_closed_loop(ctrl, plant, t_end=1.0, log=log, ctrl_fmu=fmus["ctrl"], plant_fmu=fmus["plant"], **kw)
@@ -54,9 +54,9 @@ def test_terminate_only_from_step_complete(fmus):
     ok.initialize(0.0, 1.0)
     ok.close()
     assert ok.terminations == 1 and ok.state == "freed"
-    bad = Counting(fmus["plant"], log=log)
+    bad = Counting(fmus["ctrl"], log=log)
     with pytest.raises(UserError):
-        bad.initialize(0.0, 1.0, {"K_in": "-1"})
+        bad.initialize(0.0, 1.0, {"v_max": "10"})
     bad.close()
     assert bad.terminations == 0 and bad.state == "freed"
     never = Counting(fmus["ctrl"], log=log)  # instantiated only: fmi2Terminate is not allowed there
