@@ -10,8 +10,8 @@ Coupling (fixed communication step h, default 1 ms):
 The loop calls the FMUs' raw fmi2GetReal/fmi2SetReal/fmi2DoStep through ctypes with integer
 addresses into preallocated numpy arrays: every step's outputs are written straight into row i of a
 (steps+1) x signals array, and inputs are read from there, so there is no per-step allocation.
-Every call's status is checked: anything but fmi2OK stops the run with the FMU's message, and the
-instances are then freed without fmi2Terminate.
+Every call's status is checked: anything but fmi2OK stops the run with the FMU's message; the
+instance that failed is then freed without fmi2Terminate, the other one terminated and freed.
 """
 
 from __future__ import annotations
