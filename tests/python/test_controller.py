@@ -19,8 +19,8 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.model_description import read_model_description
 
-import fmuio
-from reference import Path
+from knuckle_cosim.fmu import input_signal
+from knuckle_cosim.reference import Path
 
 H = 1e-3
 T_END = 4.0
@@ -33,7 +33,7 @@ Q_MAX = 40e-3 / 60
 OUTPUTS = ["u", "x_ref", "v_ref", "e", "u_ff", "u_fb", "z_ff_pos", "z_ff_neg"]
 
 
-reference = Path(X_HI, X_LO, V_MAX, T_RAMP, T_DWELL, T_HOLD)  # spec §6.1 formulas, in scripts/
+reference = Path(X_HI, X_LO, V_MAX, T_RAMP, T_DWELL, T_HOLD)  # spec §6.1 formulas (knuckle_cosim.reference)
 
 
 def x_input(t):
@@ -84,7 +84,7 @@ def hand_controller(law, z_pos0, z_neg0, deadband=None):
 def run_fmu(path, start_values):
     t = np.arange(0.0, T_END + 1e-9, 0.1)
     t = np.union1d(t, [2.2])
-    sig = fmuio.input_signal(path, t, x=np.array([x_input(ti) for ti in t]))
+    sig = input_signal(path, t, x=np.array([x_input(ti) for ti in t]))
     return simulate_fmu(str(path), start_time=0.0, stop_time=T_END, output_interval=H, input=sig,
                         output=OUTPUTS, start_values=start_values)
 
