@@ -51,7 +51,7 @@ fn plant_setters_are_independent() {
 #[test]
 fn controller_declared_ranges_are_accepted_ranges() {
     let o = bounds::<AdaptiveFeedforward>();
-    // Every controller parameter with a range is declared with one (the ones of issue 8 too).
+    // The parameters whose declared range once disagreed with initialization have one now.
     for name in ["k_e", "k_v", "u_db_pos", "u_db_neg", "u_db_band", "v_max"] {
         assert!(o.iter().any(|b| b.name == name), "{name} has no range");
     }

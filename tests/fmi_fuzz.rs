@@ -1,4 +1,4 @@
-//! Seeded property tests of the packaged FMUs through the C ABI (issue 5): random, truncated,
+//! Seeded property tests of the packaged FMUs through the C ABI: random, truncated,
 //! zero-length, corrupted and foreign serialized states; random call sequences over all
 //! functions compared with a reference model of the FMI 2.0 state machine.
 //!
@@ -11,6 +11,7 @@ use common::calls::Driver;
 use common::rng::Rng;
 use common::spec::{self, State, F};
 use common::*;
+use sha2::{Digest, Sha256};
 use std::time::{Duration, Instant};
 
 fn scale() -> f64 {
@@ -262,7 +263,7 @@ fn forge(head: &[u8], payload: &[u8]) -> Vec<u8> {
     let mut v = head.to_vec();
     v.extend_from_slice(&(payload.len() as u64).to_le_bytes());
     v.extend_from_slice(payload);
-    let sum = sha256::sha256(&v);
+    let sum = Sha256::digest(&v);
     v.extend_from_slice(&sum[..8]);
     v
 }

@@ -1,4 +1,4 @@
-//! 1000 instantiate-to-free cycles of each packaged FMU show no memory growth (issue 5). A
+//! 1000 instantiate-to-free cycles of each packaged FMU show no memory growth. A
 //! binary of its own with a single test, so that no other test allocates in parallel.
 //! Needs `bash scripts/build_fmus.sh` first.
 

@@ -1,5 +1,5 @@
 //! Many instances at once, threads, and an FMU state restored in another process, all through
-//! the C ABI of the packaged FMUs (issue 5). Needs `bash scripts/build_fmus.sh` first.
+//! the C ABI of the packaged FMUs. Needs `bash scripts/build_fmus.sh` first.
 
 mod common;
 

@@ -1,5 +1,5 @@
 //! fmi2DoStep and the per-step fmi2SetReal/fmi2GetReal of both models do not touch the heap
-//! (issue 3: "no heap allocation inside fmi2DoStep"). A counting global allocator watches the
+//! (no heap allocation inside fmi2DoStep). A counting global allocator watches the
 //! FMI layer's `Instance` (the code behind the C entry points) during a closed loop of both
 //! models, after a warm-up.
 

@@ -98,8 +98,10 @@ fn check_var<M: Model>(v: &Var<M>, units: &[md::Unit], start: &M) -> Result<(), 
             }
             if v.min.is_some_and(|lo| s < lo) || v.max.is_some_and(|hi| s > hi) {
                 return err(format!(
-                    "start value {s} outside [{:?}, {:?}]",
-                    v.min, v.max
+                    "start value {} outside [{:?}, {:?}]",
+                    crate::logging::num(s),
+                    v.min,
+                    v.max
                 ));
             }
         }

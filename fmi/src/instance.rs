@@ -242,7 +242,7 @@ impl<M: Model> Instance<M> {
             if !(t.is_finite() && t >= 0.0) {
                 return self.fail(
                     F,
-                    &format!("tolerance {t} is not a finite non-negative number"),
+                    &format!("tolerance {} is not a finite non-negative number", num(t)),
                 );
             }
         }
@@ -654,7 +654,10 @@ impl<M: Model> Instance<M> {
         }
         if let Some(stop) = core.stop_time {
             if stop.is_nan() || stop < core.start_time {
-                return bad(format!("stop time {stop} is not after the start time"));
+                return bad(format!(
+                    "stop time {} s is not after the start time",
+                    num(stop)
+                ));
             }
         }
         let initialized = !matches!(
@@ -675,7 +678,7 @@ impl<M: Model> Instance<M> {
                         return bad(format!("{} is {x}", v.name));
                     }
                     if v.min.is_some_and(|lo| x < lo) || v.max.is_some_and(|hi| x > hi) {
-                        return bad(format!("{} = {x} is outside its range", v.name));
+                        return bad(format!("{} = {} is outside its range", v.name, num(x)));
                     }
                 }
                 Access::Enumeration(t, get, _) => {

@@ -374,7 +374,7 @@ mod tests {
 
     #[test]
     fn display_numbers_lose_floating_point_noise() {
-        // the values the documentation showed before (issue: 200.00000000000003 bar etc.)
+        // the values the documentation showed before (such as 200.00000000000003 bar)
         assert_eq!(display_number(2e7 * 1e-5), "200");
         assert_eq!(display_number(200.00000000000003), "200");
         assert_eq!(display_number(29.999999999999996), "30");

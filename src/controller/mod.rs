@@ -384,7 +384,9 @@ impl Model for AdaptiveFeedforward {
     fn do_step(&mut self, t: f64, h: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
         if !(h.is_finite() && h > 0.0 && t.is_finite()) {
             return Err(ModelError::Discard(format!(
-                "communication step h = {h} at t = {t} must be finite and > 0"
+                "communication step h = {} s at t = {} s must be finite and > 0",
+                num(h),
+                num(t)
             )));
         }
         let dt = t - self.time;

@@ -243,7 +243,8 @@ impl KnuckleCylinder {
     pub fn advance(&mut self, h: f64) -> Result<(), ModelError> {
         if !(h > 0.0 && h.is_finite()) {
             return Err(ModelError::Error(format!(
-                "communication step must be > 0 and finite (got {h})"
+                "communication step must be > 0 and finite (got {} s)",
+                fmi::num(h)
             )));
         }
         let substeps = (h / self.p.h_int - 1e-9).ceil().max(1.0);

@@ -9,7 +9,6 @@
 
 pub mod calls;
 pub mod rng;
-pub mod sha256;
 pub mod spec;
 
 use model_description::{Causality, ModelDescription, VariableKind};
