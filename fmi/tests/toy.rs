@@ -500,3 +500,21 @@ fn generic_bounds_check_on_the_toy() {
     assert_eq!(o.len(), 3, "{o:?}");
     assert!(o.iter().all(|b| b.refused.is_none()), "{o:?}");
 }
+
+/// The step-mode fast path of fmi2SetReal refuses like the slow path: an input outside its
+/// declared range gives fmi2Error and changes nothing, also in a batch with a valid value.
+#[test]
+fn step_mode_set_real_refuses_out_of_range_inputs_and_changes_nothing() {
+    let (mut i, msgs) = ready();
+    assert_eq!(i.set_real(&[0], &[10.0]), Status::Ok, "max itself");
+    let (mut j, msgs_j) = ready();
+    assert_eq!(j.set_real(&[0, 0], &[1.0, 10.5]), Status::Error);
+    assert_eq!(j.model().u, 0.0, "nothing changed");
+    let m = msgs_j.lock().unwrap().last().cloned().unwrap();
+    assert!(
+        m.2.contains("fmi2SetReal: u (value reference 0) = 10.5 is above its maximum 10"),
+        "{}",
+        m.2
+    );
+    assert!(msgs.lock().unwrap().is_empty());
+}
