@@ -38,6 +38,15 @@ fn bounds<M: Model>() -> Vec<fmi::conformance::BoundOutcome> {
     outcomes
 }
 
+/// The number of Real and Integer parameters.
+fn numeric_parameters<M: Model>() -> usize {
+    M::variables()
+        .into_iter()
+        .filter(|v| v.causality == fmi::Causality::Parameter)
+        .filter(|v| matches!(v.access, fmi::Access::Real(..) | fmi::Access::Integer(..)))
+        .count()
+}
+
 #[test]
 fn controller_setters_are_independent() {
     setters::<AdaptiveFeedforward>();
@@ -51,10 +60,8 @@ fn plant_setters_are_independent() {
 #[test]
 fn controller_declared_ranges_are_accepted_ranges() {
     let o = bounds::<AdaptiveFeedforward>();
-    // The parameters whose declared range once disagreed with initialization have one now.
-    for name in ["k_e", "k_v", "u_db_pos", "u_db_neg", "u_db_band", "v_max"] {
-        assert!(o.iter().any(|b| b.name == name), "{name} has no range");
-    }
+    // Every Real parameter has both bounds (the Boolean and Enumeration ones need none).
+    assert_eq!(o.len(), 2 * numeric_parameters::<AdaptiveFeedforward>());
     // Bounds that need no other parameter are accepted alone.
     for (name, bound) in [("k_e", "min"), ("k_v", "min"), ("u_db_pos", "max")] {
         let b = o
@@ -69,10 +76,8 @@ fn controller_declared_ranges_are_accepted_ranges() {
 fn plant_declared_ranges_are_accepted_ranges() {
     let o = bounds::<KnuckleCylinder>();
     // Every plant parameter (all Real ones and the integer `integrator`) has both bounds.
-    let params = KnuckleCylinder::variables()
-        .into_iter()
-        .filter(|v| v.causality == fmi::Causality::Parameter)
-        .count();
+    let params = numeric_parameters::<KnuckleCylinder>();
+    assert_eq!(params, 54);
     assert_eq!(o.len(), 2 * params, "bounds of {params} parameters");
     let alone = o.iter().filter(|b| b.refused.is_none()).count();
     assert!(

@@ -34,8 +34,9 @@ pub fn escape(text: &str) -> String {
     out
 }
 
-/// A number for a message: the shortest text that reads back as the same `f64`, in exponent
-/// form outside [1e-4, 1e9) (`2.5e-121`, `1.2`, `20000000`, `1e15`), never written out in full.
+/// A number for a message, for people: at most 10 significant digits with the floating-point
+/// noise removed (`0.41`, not `0.41000000000000003`), in exponent form outside [1e-4, 1e9)
+/// (`2.5e-121`, `1.2`, `20000000`, `1e15`), never written out in full.
 pub fn num(x: f64) -> Num {
     Num(x)
 }
@@ -47,11 +48,15 @@ pub struct Num(pub f64);
 impl std::fmt::Display for Num {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let x = self.0;
-        let a = x.abs();
-        if x == 0.0 || !x.is_finite() || (1e-4..1e9).contains(&a) {
-            write!(f, "{x}")
+        if x == 0.0 || !x.is_finite() {
+            return write!(f, "{x}");
+        }
+        // Round to 10 significant digits; the shortest text of the rounded value has no noise.
+        let r: f64 = format!("{x:.9e}").parse().unwrap_or(x);
+        if (1e-4..1e9).contains(&r.abs()) {
+            write!(f, "{r}")
         } else {
-            write!(f, "{x:e}")
+            write!(f, "{r:e}")
         }
     }
 }
@@ -61,7 +66,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn numbers_are_compact_and_exact() {
+    fn numbers_are_compact_and_close() {
         for (x, text) in [
             (2.5e-121, "2.5e-121"),
             (1.2, "1.2"),
@@ -69,15 +74,19 @@ mod tests {
             (0.0, "0"),
             (200e5, "20000000"),
             (1e15, "1e15"),
-            (1.0 / 3.0e3, "0.0003333333333333333"),
+            (1.0 / 3.0e3, "0.0003333333333"),
+            (0.4 + 0.01, "0.41"),
+            (200e5 * (1.0 + 1e-15), "20000000"),
+            (-7.5e-9, "-7.5e-9"),
             (3e-5, "3e-5"),
             (f64::NAN, "NaN"),
             (f64::INFINITY, "inf"),
         ] {
             let s = num(x).to_string();
             assert_eq!(s, text);
-            if x.is_finite() {
-                assert_eq!(s.parse::<f64>().unwrap(), x, "{s} reads back");
+            if x.is_finite() && x != 0.0 {
+                let back: f64 = s.parse().unwrap();
+                assert!((back / x - 1.0).abs() < 1e-9, "{s} reads back close to {x}");
             }
         }
     }

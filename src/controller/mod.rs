@@ -231,6 +231,21 @@ impl AdaptiveFeedforward {
         Ok(path)
     }
 
+    fn outputs_finite(&self) -> bool {
+        [
+            self.u,
+            self.x_ref,
+            self.v_ref,
+            self.e,
+            self.u_ff,
+            self.u_fb,
+            self.z.z_pos,
+            self.z.z_neg,
+        ]
+        .iter()
+        .all(|v| v.is_finite())
+    }
+
     /// Compute the sample at time `t`; `h = Some(dt)` adapts with the time `dt` since the previous
     /// sample (backward Euler), `None` does not (sample 0).
     fn sample(&mut self, t: f64, h: Option<f64>) {
@@ -280,6 +295,8 @@ impl Model for AdaptiveFeedforward {
         crate::units::select(&["1", "m", "m/s", "m2", "m3/s", "s", "1/m", "s/m", "s/m3"])
     }
 
+    /// One line per variable. Ranges: where the law is defined, bounded generously (gains up to
+    /// 1e6-1e9, times up to 1e9 s) so that every command and state stays a finite number.
     #[rustfmt::skip]
     fn variables() -> Vec<Var<Self>> {
         fmi::variables![Self;
@@ -298,13 +315,13 @@ impl Model for AdaptiveFeedforward {
             real z_ff_neg: output discrete, "s/m", depends(x, x_ref_ext, v_ref_ext), "In-stroke feedforward gain (the single state for mit/sign_sign, k_ff_neg for fixed)" => z.z_neg;
             // ---- controller parameters
             enumeration law: parameter, "Control law" => law;
-            real kp: parameter, "1/m", min 0.0, "Proportional position gain" => kp;
-            real gamma_mit: parameter, "s/m3", min 0.0, "Adaptation gain of the MIT laws" => gamma_mit;
-            real gamma_ss: parameter, "1/m", min 0.0, "Adaptation gain of the sign-sign laws (dz/dt = gamma_ss*tanh*tanh)" => gamma_ss;
-            real k_e: parameter, "1/m", min 0.0, "tanh sharpness for the position error (sign-sign laws)" => k_e;
-            real k_v: parameter, "s/m", min 0.0, "tanh sharpness for the velocity reference (sign-sign laws)" => k_v;
-            real z_ff_pos_start: parameter, "s/m", min 0.0, "Initial out-stroke feedforward state (also the single state of mit/sign_sign)" => z_ff_pos_start;
-            real z_ff_neg_start: parameter, "s/m", min 0.0, "Initial in-stroke feedforward state (differential laws)" => z_ff_neg_start;
+            real kp: parameter, "1/m", min 0.0, max 1e6, "Proportional position gain" => kp;
+            real gamma_mit: parameter, "s/m3", min 0.0, max 1e9, "Adaptation gain of the MIT laws" => gamma_mit;
+            real gamma_ss: parameter, "1/m", min 0.0, max 1e6, "Adaptation gain of the sign-sign laws (dz/dt = gamma_ss*tanh*tanh)" => gamma_ss;
+            real k_e: parameter, "1/m", min 0.0, max 1e9, "tanh sharpness for the position error (sign-sign laws)" => k_e;
+            real k_v: parameter, "s/m", min 0.0, max 1e9, "tanh sharpness for the velocity reference (sign-sign laws)" => k_v;
+            real z_ff_pos_start: parameter, "s/m", min 0.0, max 1e6, "Initial out-stroke feedforward state (also the single state of mit/sign_sign)" => z_ff_pos_start;
+            real z_ff_neg_start: parameter, "s/m", min 0.0, max 1e6, "Initial in-stroke feedforward state (differential laws)" => z_ff_neg_start;
             real A_piston: parameter, "m2" / "cm2", min 1e-5, max 1.0, "Piston area of the cylinder (nominal model of the feedforward)" => a_piston;
             real A_annulus: parameter, "m2" / "cm2", min 1e-5, max 1.0, "Annulus (rod-side) area of the cylinder (nominal model)" => a_annulus;
             real Q_max: parameter, "m3/s" / "L/min", min 1e-6, max 1.0, "Valve flow at full command (nominal model)" => q_max;
@@ -315,9 +332,9 @@ impl Model for AdaptiveFeedforward {
             real x_hi: parameter, "m" / "mm", min 0.0, max 10.0, "Generator: extended end position (start of the path)" => x_hi;
             real x_lo: parameter, "m" / "mm", min 0.0, max 10.0, "Generator: retracted end position" => x_lo;
             real v_max: parameter, "m/s" / "mm/s", min 1e-4, max 10.0, "Generator: cruise speed of a move" => v_max;
-            real t_ramp: parameter, "s", min 0.0, "Generator: acceleration ramp time (acceleration v_max/t_ramp)" => t_ramp;
-            real t_dwell: parameter, "s", min 0.0, "Generator: dwell time at each end" => t_dwell;
-            real t_hold: parameter, "s", min 0.0, "Generator: initial hold at x_hi" => t_hold;
+            real t_ramp: parameter, "s", min 0.0, max 1e9, "Generator: acceleration ramp time (acceleration v_max/t_ramp)" => t_ramp;
+            real t_dwell: parameter, "s", min 0.0, max 1e9, "Generator: dwell time at each end" => t_dwell;
+            real t_hold: parameter, "s", min 0.0, max 1e9, "Generator: initial hold at x_hi" => t_hold;
             // ---- deadband compensation
             boolean deadband_compensation: parameter, "Apply the valve deadband compensation of Eq. 28" => deadband_compensation;
             real u_db_pos: parameter, "1", min 0.0, max 1.0, "Out-stroke valve deadband u+ (Eq. 28)" => u_db_pos;
@@ -348,6 +365,12 @@ impl Model for AdaptiveFeedforward {
         self.t_start = t0;
         self.frozen_samples = 0;
         self.sample(t0, None);
+        if !self.outputs_finite() {
+            return Err(fail(format!(
+                "the first sample at t = {} s is not a finite number (check the gains and the reference)",
+                num(t0)
+            )));
+        }
         Ok(())
     }
 
@@ -397,8 +420,17 @@ impl Model for AdaptiveFeedforward {
                 num(self.time)
             )));
         }
+        let previous = self.clone();
         self.sample(t, (dt > 0.0).then_some(dt));
-        Ok(())
+        if self.outputs_finite() {
+            Ok(())
+        } else {
+            *self = previous;
+            Err(ModelError::Error(format!(
+                "the sample at t = {} s is not a finite number (check the gains and the reference); state kept",
+                num(t)
+            )))
+        }
     }
 }
 

@@ -113,7 +113,8 @@ impl Trapezoid {
         t_hold: f64,
     ) -> Self {
         let stroke = x_hi - x_lo;
-        let (v_peak, t_acc, accel, t_move) = if t_ramp == 0.0 {
+        // A ramp so short that v_max/t_ramp overflows is a step in speed, like t_ramp = 0.
+        let (v_peak, t_acc, accel, t_move) = if t_ramp == 0.0 || !(v_max / t_ramp).is_finite() {
             (v_max, 0.0, 0.0, stroke / v_max)
         } else {
             let a = v_max / t_ramp;
