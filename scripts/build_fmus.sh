@@ -22,9 +22,9 @@ t1=$SECONDS
 echo "build_fmus: linux64 built in ${t1} s" >&2
 
 # The Debian toolchain of the cross build (never the rustup proxies in ~/.cargo/bin).
-CROSS_RUSTC=/usr/bin/rustc
-CROSS_CARGO=/usr/bin/cargo
-CROSS_LINKER=x86_64-w64-mingw32-gcc
+CROSS_RUSTC=${CROSS_RUSTC:-/usr/bin/rustc}
+CROSS_CARGO=${CROSS_CARGO:-/usr/bin/cargo}
+CROSS_LINKER=${CROSS_LINKER:-x86_64-w64-mingw32-gcc}
 WIN_TRIPLE=x86_64-pc-windows-gnu
 
 # Prints what is missing for the win64 build (nothing when it can run).
@@ -72,6 +72,7 @@ MSG
     env -u RUSTFLAGS -u CARGO_ENCODED_RUSTFLAGS -u RUSTUP_TOOLCHAIN -u RUSTC_WRAPPER \
       RUSTC_BOOTSTRAP=1 RUSTC="$CROSS_RUSTC" \
       "$CROSS_CARGO" --config scripts/cross/win64.toml --config "$remap" \
+      --config "target.$WIN_TRIPLE.linker='$CROSS_LINKER'" \
       build --release --locked -Zbuild-std=std,panic_unwind --target "$WIN_TRIPLE" \
       --target-dir "$cross_target" -p adaptive-feedforward-fmu -p knuckle-cylinder-fmu
     win_dir="$cross_target/$WIN_TRIPLE/release"
