@@ -177,7 +177,7 @@ def read_trace(path: Path) -> list[list[float]]:
 
 
 def compare(a: list[list[float]], b: list[list[float]], names: list[str]):
-    """(max relative difference, where, number of values not bitwise equal, total values).
+    """(max relative difference, where, values not bitwise equal per variable, total values).
 
     Relative to max(|a|, |b|) of the value itself; for values that pass through zero (errors,
     velocities) the denominator is at least 1e-6 of the largest magnitude of that variable in
@@ -185,7 +185,7 @@ def compare(a: list[list[float]], b: list[list[float]], names: list[str]):
     assert len(a) == len(b), f"{len(a)} vs {len(b)} rows"
     ncol = len(a[0])
     scale = [max(max(abs(r[j]), abs(s[j])) for r, s in zip(a, b)) for j in range(ncol)]
-    worst, where, differ, total = 0.0, "", 0, 0
+    worst, where, differ, total = 0.0, "", {}, 0
     for r, s in zip(a, b):
         assert len(r) == len(s) == ncol
         for j in range(ncol):
@@ -193,12 +193,20 @@ def compare(a: list[list[float]], b: list[list[float]], names: list[str]):
             x, y = r[j], s[j]
             if x == y:
                 continue
-            differ += 1
+            differ[names[j]] = differ.get(names[j], 0) + 1
             den = max(abs(x), abs(y), 1e-6 * scale[j])
             rel = abs(x - y) / den if den > 0 else float("inf")
             if not (rel <= worst):
                 worst, where = rel, f"{names[j]} at t = {r[0]:.3f} s ({x!r} vs {y!r})"
     return worst, where, differ, total
+
+
+def differing(differ: dict, total: int) -> str:
+    n = sum(differ.values())
+    if not n:
+        return f"all {total} values bitwise equal"
+    per = ", ".join(f"{k} {v}" for k, v in sorted(differ.items()))
+    return f"{n} of {total} values not bitwise equal ({per})"
 
 
 # ---- the checks --------------------------------------------------------------------------
@@ -336,7 +344,7 @@ def main() -> int:
     worst, where, differ, total = compare(lin, win, loop.names)
     check(worst <= RTOL, f"linux64 vs win64 trace: max relative difference {worst:.3g} <= {RTOL:g}"
           + (f", at {where}" if where else "")
-          + f"; {differ} of {total} values not bitwise equal")
+          + f"; {differing(differ, total)}")
     worst_f, where_f, _, _ = compare(lin[-1:], win[-1:], loop.names)
     check(worst_f <= RTOL, f"final values (t = {T_END:g} s): max relative difference "
           f"{worst_f:.3g}" + (f", at {where_f}" if where_f else ""))
@@ -378,7 +386,7 @@ def main() -> int:
     for a, b in (("win64-from-linux", "linux64-from-linux"), ("linux64-from-win", "win64-from-win")):
         worst, where, differ, total = compare(runs[a], runs[b], loop.names)
         check(worst <= RTOL, f"{a} vs {b}: max relative difference {worst:.3g}"
-              + (f" at {where}" if where else "") + f"; {differ} of {total} not bitwise equal")
+              + (f" at {where}" if where else "") + f"; {differing(differ, total)}")
     w1, _, _, _ = compare(runs["win64-from-linux"][:1], lin[k:k + 1], loop.names)
     check(w1 <= RTOL, f"outputs right after the restore on win64 match the linux64 run at "
           f"{T_SAVE:g} s (max relative difference {w1:.3g})")
