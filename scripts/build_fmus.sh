@@ -69,10 +69,12 @@ MSG
 '--remap-path-prefix=$cargo_home/registry/src=/cargo/registry/src']"
     # RUSTFLAGS would replace the target's rustflags (static linking, stripping): keep them out.
     # RUSTC_BOOTSTRAP=1 allows -Zbuild-std (std is built from rust-web-src for the target).
+    # The linker is CROSS_LINKER behind scripts/cross/linker.sh (relative archive paths, so that
+    # the import table does not depend on where the clone is; see there).
     env -u RUSTFLAGS -u CARGO_ENCODED_RUSTFLAGS -u RUSTUP_TOOLCHAIN -u RUSTC_WRAPPER \
-      RUSTC_BOOTSTRAP=1 RUSTC="$CROSS_RUSTC" \
+      RUSTC_BOOTSTRAP=1 RUSTC="$CROSS_RUSTC" KNUCKLE_CROSS_CC="$CROSS_LINKER" \
       "$CROSS_CARGO" --config scripts/cross/win64.toml --config "$remap" \
-      --config "target.$WIN_TRIPLE.linker='$CROSS_LINKER'" \
+      --config "target.$WIN_TRIPLE.linker='$PWD/scripts/cross/linker.sh'" \
       build --release --locked -Zbuild-std=std,panic_unwind --target "$WIN_TRIPLE" \
       --target-dir "$cross_target" -p adaptive-feedforward-fmu -p knuckle-cylinder-fmu
     win_dir="$cross_target/$WIN_TRIPLE/release"

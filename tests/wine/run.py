@@ -244,7 +244,7 @@ def lifecycle(f: Fmu, native: Path, exe: Path, wine: str, env: dict) -> None:
         ("linux64", [str(native), "lifecycle", "--lib", str(f.so), "--guid", f.guid,
                      "--uri", (f.dir / "resources").as_uri(), "--out", out]),
         ("win64", [wine, str(exe), "lifecycle", "--lib", winpath(f.dll), "--guid", f.guid,
-                   "--uri", "file:///" + winpath(f.dir / "resources").replace("\\", "/"),
+                   "--uri", "file:///" + winpath(f.dir / "resources"),
                    "--out", out]),
     ):
         t0 = time.time()
@@ -269,8 +269,9 @@ class Loop:
         self.seconds: dict[str, float] = {}
 
     def __call__(self, plat: str, tag: str, *extra: str) -> list[list[float]]:
+        """Run on `plat`; `extra` are further options, "@/unix/path" for a path argument."""
         win = plat == "win64"
-        path = (lambda p: winpath(p)) if win else str
+        path = winpath if win else str
         trace = WORK / "runs" / f"{tag}.trace"
         trace.parent.mkdir(parents=True, exist_ok=True)
         args = ["loop"]
