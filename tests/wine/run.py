@@ -231,6 +231,10 @@ def check_dll(f: Fmu, objdump: str) -> None:
     stamp = re.search(r"^Time/Date\s+(.*)$", p, re.M)
     check(stamp is not None and "1970" in stamp.group(1),
           f"PE time stamp is 0 ({stamp.group(1).strip() if stamp else '?'})")
+    home = Path(os.environ.get("CARGO_HOME", Path.home() / ".cargo"))
+    leaks = [str(d) for d in (REPO, home, Path("/usr/lib/rustlib/src")) if str(d).encode() in data]
+    check(not leaks, "records none of the clone, cargo home and std source paths"
+          + (f" (found {leaks})" if leaks else ""))
     syms = run([objdump, "-t", str(f.dll)], what="objdump -t").stdout
     check("no symbols" in syms, "no COFF symbol table")
     check(f"binaries/linux64/{f.id}.so" in f.names and f"binaries/win64/{f.id}.dll" in f.names,
