@@ -269,33 +269,16 @@ fn invalid_parameter_relations_are_refused_naming_the_parameters() {
 }
 
 #[test]
-fn variables_are_unique_consistent_and_bound_to_their_own_fields() {
+fn variables_have_units_no_feedthrough_and_the_spec_defaults() {
+    // Names, units, display units and ranges are checked by the layer when the description is
+    // derived (model_description_derives_without_error) and the field wiring by
+    // tests/declarations.rs; what is particular to the plant is checked here.
     let vars = KnuckleCylinder::variables();
     let units: Vec<_> = KnuckleCylinder::units();
-    let mut names = std::collections::HashSet::new();
+    let names: std::collections::HashSet<_> = vars.iter().map(|v| v.name).collect();
     for v in &vars {
-        assert!(names.insert(v.name), "duplicate {}", v.name);
-        let ok = v.name.chars().next().unwrap().is_ascii_alphabetic()
-            && v.name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || c == '_');
-        assert!(ok, "not an identifier: {}", v.name);
-        assert!(!v.description.is_empty(), "{} has no description", v.name);
-        if !matches!(v.access, Access::Real(..)) {
-            assert!(v.unit.is_none());
-            continue;
-        }
-        let unit = v.unit.unwrap_or_else(|| panic!("{} has no unit", v.name));
-        let u = units
-            .iter()
-            .find(|u| u.name == unit)
-            .unwrap_or_else(|| panic!("unit {unit} of {} not declared", v.name));
-        if let Some(du) = v.display_unit {
-            assert!(
-                u.display_units.iter().any(|d| d.name == du),
-                "{}: display unit {du} not in {unit}",
-                v.name
-            );
+        if matches!(v.access, Access::Real(..)) {
+            assert!(v.unit.is_some(), "{} has no unit", v.name);
         }
         if v.causality == Causality::Output {
             assert!(v.depends_on.is_empty(), "{} has direct feedthrough", v.name);
