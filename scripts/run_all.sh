@@ -18,6 +18,9 @@ for f in target/fmu/AdaptiveFeedforward.fmu target/fmu/KnuckleCylinder.fmu; do
   [ -f "$f" ] || { echo "missing $f after build" >&2; exit 1; }
 done
 
+# 2b. the loop as a system: target/ssp/ClosedLoop.ssp (SSP 1.0, checked against the XSDs)
+"$PY" -m knuckle_cosim system
+
 mkdir -p results
 # 3. validation (non-zero exit on any problem) and the standalone fmpy runs
 "$PY" -m knuckle_cosim validate --out results

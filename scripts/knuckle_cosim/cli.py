@@ -1,4 +1,4 @@
-"""Command line: ``python -m knuckle_cosim {run,scenarios,figures,validate} [--help]``.
+"""Command line: ``python -m knuckle_cosim {run,scenarios,figures,validate,system} [--help]``.
 
 A bad argument or a parameter the FMU refuses ends in one line on stderr and exit status 2
 (a failure of an FMU call during a run: one line, exit status 1); ``--debug`` shows the traceback.
@@ -110,6 +110,13 @@ def build_parser():
                        description=validate.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     validate.add_arguments(v)
     v.set_defaults(func=validate.run)
+
+    from . import system
+
+    y = sub.add_parser("system", parents=[common], help="write the SSP of the loop and the container FMU",
+                       description=system.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    system.add_arguments(y)
+    y.set_defaults(func=system.run)
     return ap
 
 
