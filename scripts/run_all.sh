@@ -18,7 +18,8 @@ for f in target/fmu/AdaptiveFeedforward.fmu target/fmu/KnuckleCylinder.fmu; do
   [ -f "$f" ] || { echo "missing $f after build" >&2; exit 1; }
 done
 
-# 2b. the loop as a system: target/ssp/ClosedLoop.ssp (SSP 1.0, checked against the XSDs)
+# 2b. the loop as a system: target/ssp/ClosedLoop.ssp (SSP 1.0, checked against the XSDs) and
+#     target/fmu/ClosedLoop.fmu (fmpy's container FMU of both)
 "$PY" -m knuckle_cosim system
 
 mkdir -p results

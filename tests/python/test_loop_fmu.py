@@ -1,0 +1,88 @@
+"""target/fmu/ClosedLoop.fmu (knuckle_cosim.system.write_container_fmu, made by fmpy.container_fmu):
+fmpy's validator, fmpy.simulate_fmu with its defaults, and agreement with our master.
+
+The container couples the two FMUs Jacobi-style at its fixed internal step of 1 ms (both step from
+the same point, then plant.x -> controller.x and controller.u -> plant.u are copied; they are also
+copied at fmi2ExitInitializationMode). That is our master's ``scheme="jacobi"`` call for call, so
+the tolerance against it is rounding only (measured: identical to the last bit over 60 s).
+Against our default Gauss-Seidel master the difference is the one step of command delay.
+"""
+
+import math
+import zipfile
+
+import fmpy
+import numpy as np
+import pytest
+from fmpy.validation import validate_fmu
+
+from knuckle_cosim import cosim, system
+from knuckle_cosim.scenarios import SCENARIOS
+
+T = 60.0
+
+
+@pytest.fixture(scope="module")
+def loop_fmu(fmus, tmp_path_factory):
+    return system.write_container_fmu(tmp_path_factory.mktemp("loop") / "ClosedLoop.fmu", fmus["ctrl"], fmus["plant"])
+
+
+def test_contents_and_validator(loop_fmu):
+    assert validate_fmu(str(loop_fmu)) == []
+    md = fmpy.read_model_description(str(loop_fmu))
+    assert md.coSimulation.modelIdentifier == "container_fmu"
+    outs = {v.name for v in md.modelVariables if v.causality == "output"}
+    assert outs == {f"{c}.{n}" for c, n in system.LOOP_OUTPUTS}
+    params = {v.name for v in md.modelVariables if v.causality == "parameter"}
+    assert params == {f"{c}.{n}" for c, n in system.LOOP_PARAMETERS}
+    with zipfile.ZipFile(loop_fmu) as z:
+        names = set(z.namelist())
+    # only the platform the nested FMUs support, no stray archive
+    assert {n for n in names if n.startswith("binaries/")} == {"binaries/linux64/container_fmu.so"}
+    assert "resources/KnuckleCylinder/binaries/linux64/KnuckleCylinder.so" in names
+    assert "Container.zip" not in names
+
+
+def test_simulate_fmu_defaults(loop_fmu):
+    """fmpy.simulate_fmu with no arguments: the default experiment 0-1000 s, communication step
+    from the default experiment (0.1 s, doubled by fmpy to 1.6 s for at most 1000 points). The
+    MIT states end 0-8 % above A/Q_max and A_a/Q_max (spec §6.3), the error within +-6 mm."""
+    r = fmpy.simulate_fmu(str(loop_fmu))
+    assert r["time"][-1] == pytest.approx(1000.0)
+    A, A_a, Q = math.pi * 0.15**2 / 4, math.pi * (0.15**2 - 0.10**2) / 4, 40e-3 / 60
+    zp, zn = r["controller.z_ff_pos"][-1], r["controller.z_ff_neg"][-1]
+    assert 0.0 < zp / (A / Q) - 1 < 0.08
+    assert 0.0 < zn / (A_a / Q) - 1 < 0.08
+    late = r["time"] >= 800
+    assert np.max(np.abs(r["controller.e"][late])) < 6e-3
+
+
+@pytest.mark.parametrize("scenario", ["nominal", "lab"])
+def test_agrees_with_our_master(loop_fmu, scenario):
+    sc = SCENARIOS[scenario]
+    start = {f"controller.{k}": v for k, v in sc["ctrl"].items()}
+    start.update({f"plant.{k}": v for k, v in sc["plant"].items()})
+    start = {k: (v == "true" if v in ("true", "false") else float(v)) for k, v in start.items()}
+    r = fmpy.simulate_fmu(str(loop_fmu), stop_time=T, output_interval=1e-3, start_values=start)
+    jac = cosim.run_closed_loop(sc["ctrl"], sc["plant"], t_end=T, h=1e-3, scheme="jacobi", stop_time=T)
+    gs = cosim.run_closed_loop(sc["ctrl"], sc["plant"], t_end=T, h=1e-3, stop_time=T)
+    assert len(r) == len(jac.t)
+    assert np.allclose(r["time"], jac.t, rtol=0, atol=1e-9)
+    for name in ("plant.x", "plant.p_A", "controller.e", "controller.u", "controller.z_ff_pos"):
+        c, n = name.split(".")
+        ours = (jac.plant if c == "plant" else jac.ctrl)[n]
+        scale = max(1.0, float(np.max(np.abs(ours))))
+        assert np.max(np.abs(r[name] - ours)) <= 1e-12 * scale, name
+    # our Gauss-Seidel loop: one step less delay; a few hundredths of a mm over the first minute
+    dx = np.max(np.abs(r["plant.x"] - gs.plant["x"]))
+    assert 1e-7 < dx < 2e-4
+
+
+@pytest.mark.parametrize("name, value", [("controller.kp", 2.0), ("plant.K_in", 0.5)])
+def test_parameters_reach_the_components(loop_fmu, name, value):
+    """A container parameter is passed on to its component: over the first retraction (2-10 s) a
+    lower feedback gain, or a smaller in-stroke flow gain K_in (spec §4.5: it scales k_PB, the
+    flow while retracting), changes the stroke by more than a millimetre."""
+    a = fmpy.simulate_fmu(str(loop_fmu), stop_time=10.0, output_interval=1e-2)
+    b = fmpy.simulate_fmu(str(loop_fmu), stop_time=10.0, output_interval=1e-2, start_values={name: value})
+    assert np.max(np.abs(a["plant.x"] - b["plant.x"])) > 1e-3
