@@ -1,4 +1,4 @@
-"""Command line: ``python -m knuckle_cosim {run,scenarios,figures,validate,system} [--help]``.
+"""Command line: ``python -m knuckle_cosim {run,scenarios,figures,validate,system,sweep} [--help]``.
 
 A bad argument or a parameter the FMU refuses ends in one line on stderr and exit status 2
 (a failure of an FMU call during a run: one line, exit status 1); ``--debug`` shows the traceback.
@@ -117,6 +117,13 @@ def build_parser():
                        description=system.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     system.add_arguments(y)
     y.set_defaults(func=system.run)
+
+    from . import sweep
+
+    w = sub.add_parser("sweep", parents=[common], help="a parameter grid of closed loops on Dask",
+                       description=sweep.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sweep.add_arguments(w)
+    w.set_defaults(func=sweep.run)
     return ap
 
 
