@@ -24,24 +24,31 @@ recorded with ``status=error`` and its message; the other points go on, and the 
 status 1 at the end. A rerun with the same ``--out`` skips the points that already have an ``ok``
 row for the same scenario, t-end and step, and runs the others again (failed points included).
 
-Stability verdict (``stability_verdict``), over the window W = the last 20 % of the run:
-* ``diverged``: a non-finite e or z anywhere, or max |e| over W above 0.1 m;
-* ``converged``: each adaptive state varies over W by at most 2 % of its final value
-  (max - min <= 0.02 |z(T)|), and e is periodic with the path: the RMS of e(t) - e(t - P) over the
-  last path period P is at most 10 % of the RMS of e over it;
-* ``drifting``: not converged, but every state that varies by more than 2 % does so monotonically
-  (its values at the same phase of the path, one per period in W, change in one direction): still
-  adapting, a longer run may converge;
-* ``oscillating``: a state goes up and down by more than 2 % over W, or the states are settled
-  but e is not periodic with the path (a limit cycle of its own);
-* ``unsettled``: not converged, and W holds fewer than three such samples (W < 2 P, i.e. a run
-  shorter than 10 P = 357 s with the default path), too short to tell drift from oscillation.
-P is measured from v_ref (the time between the last two starts of a retraction); without two of
-them in the run the periodicity test is left out.
+Stability verdict (``stability_verdict``). W is the last 20 % of the run, P the path period
+(measured from v_ref: the time between the last two starts of a retraction, 35.67 s by default),
+and each adaptive state z is sampled once per period in W at the phase of the run's end
+(z(T), z(T - P), ...):
+* ``diverged``: a non-finite e or z anywhere, or max |e| over W above 0.25 m (more than half the
+  path's travel; a loop with no feedforward at all lags by about 0.11 m);
+* ``too_short``: fewer than two per-period samples in W or two periods in the run (T < 5 P =
+  178 s with the default path);
+* ``converged``: the per-period samples of each state differ by at most 2 % of |z(T)| (the
+  "drift"), and e is periodic with the path: the RMS of e(t) - e(t - P) over the last period is at
+  most 10 % of the RMS of e over it (the "defect"). A ripple of z within each period (the states
+  adapt during every move and rest in the dwells) is allowed: that is a steady state locked to the
+  path, and it is reported as ``z_ripple_pct`` (max - min over the last period relative to |z(T)|);
+* ``unsettled``: not converged, and only two samples (W < 2 P, T < 10 P = 357 s): too short to
+  tell drift from oscillation;
+* ``drifting``: not converged, and every state that drifts by more than 2 % does so monotonically
+  over the samples: still adapting, a longer run may converge;
+* ``oscillating``: anything else: a state that goes up and down from period to period by more
+  than 2 %, or settled states with an e that is not periodic with the path (a limit cycle of its
+  own).
 """
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import hashlib
 import itertools
@@ -58,11 +65,11 @@ from . import CTRL_FMU, PLANT_FMU
 from .errors import UserError
 
 ROW_METRICS = ["status", "verdict", "rms_e_mm", "max_abs_e_mm", "z_ff_pos_final", "z_ff_neg_final",
-               "t_band_z_pos_s", "t_band_z_neg_s", "z_variation_pct", "e_period_defect_pct", "wall_time_s",
-               "worker", "error"]
+               "t_band_z_pos_s", "t_band_z_neg_s", "z_drift_pct", "z_ripple_pct", "e_period_defect_pct",
+               "wall_time_s", "worker", "error"]
 Z_TOL = 0.02  # states: max - min over W relative to |z(T)|
 E_PERIODIC_TOL = 0.10  # e(t) - e(t-P) over the last period, relative RMS
-E_DIVERGED = 0.1  # m, max |e| over W
+E_DIVERGED = 0.25  # m, max |e| over W: more than half the path's 0.46 m travel
 WINDOW = 0.2  # the last 20 % of the run
 
 
@@ -74,46 +81,43 @@ def path_period(t, v_ref):
 
 
 def stability_verdict(t, e, z_pos, z_neg, v_ref):
-    """(verdict, z variation over W [fraction], e periodicity defect [fraction]); see the module
-    docstring for the definition."""
+    """(verdict, z drift, z ripple, e periodicity defect), the last three as fractions; see the
+    module docstring for the definition."""
     t, e = np.asarray(t), np.asarray(e)
     zs = [np.asarray(z_pos), np.asarray(z_neg)]
-    w = t >= t[-1] - WINDOW * (t[-1] - t[0])
+    nan = math.nan
     if not (np.all(np.isfinite(e)) and all(np.all(np.isfinite(z)) for z in zs)):
-        return "diverged", math.nan, math.nan
-    zvar = []
-    for z in zs:
-        ptp = float(np.ptp(z[w]))
-        zvar.append(0.0 if ptp == 0.0 else ptp / abs(z[-1]) if z[-1] != 0 else math.inf)
-    zv = max(zvar)
-    P = path_period(t, np.asarray(v_ref))
-    defect = math.nan
-    if math.isfinite(P) and t[-1] - 2 * P >= t[0]:
-        dt = t[1] - t[0]
-        k = int(round(P / dt))
-        last = e[-k:]
-        prev = e[-2 * k:-k]
-        rms = float(np.sqrt(np.mean(last**2)))
-        defect = float(np.sqrt(np.mean((last - prev) ** 2))) / rms if rms > 0 else 0.0
+        return "diverged", nan, nan, nan
+    w = t >= t[-1] - WINDOW * (t[-1] - t[0])
     if float(np.max(np.abs(e[w]))) > E_DIVERGED:
-        return "diverged", zv, defect
-    periodic = not (defect > E_PERIODIC_TOL)  # nan (no two periods): not tested
-    if zv <= Z_TOL and periodic:
-        return "converged", zv, defect
-    # drift or oscillation: one sample of each state per period in W, at the phase of the run's end
-    idx = np.array([], dtype=int)
-    if math.isfinite(P):
-        k = int(round(P / (t[1] - t[0])))
-        idx = np.arange(len(t) - 1, -1, -k)
-        idx = idx[w[idx]][::-1]
+        return "diverged", nan, nan, nan
+    P = path_period(t, np.asarray(v_ref))
+    if not math.isfinite(P):
+        return "too_short", nan, nan, nan
+    dt = t[1] - t[0]
+    k = int(round(P / dt))
+    idx = np.arange(len(t) - 1, -1, -k)  # one sample per period, at the phase of the run's end
+    idx = idx[w[idx]][::-1]
+    if len(idx) < 2 or len(t) <= 2 * k:
+        return "too_short", nan, nan, nan
+
+    def rel(a, z_end):
+        return 0.0 if a == 0.0 else (a / abs(z_end) if z_end != 0 else math.inf)
+
+    drift = [rel(float(np.ptp(z[idx])), z[-1]) for z in zs]
+    ripple = max(rel(float(np.ptp(z[-k:])), z[-1]) for z in zs)
+    last, prev = e[-k:], e[-2 * k:-k]
+    rms = float(np.sqrt(np.mean(last**2)))
+    defect = float(np.sqrt(np.mean((last - prev) ** 2))) / rms if rms > 0 else 0.0
+    zd = max(drift)
+    if zd <= Z_TOL and defect <= E_PERIODIC_TOL:
+        return "converged", zd, ripple, defect
     if len(idx) < 3:
-        return "unsettled", zv, defect
-    for z, v in zip(zs, zvar):
-        if v > Z_TOL:
-            d = np.diff(z[idx])
-            if not (np.all(d > 0) or np.all(d < 0)):
-                return "oscillating", zv, defect
-    return ("drifting" if zv > Z_TOL else "oscillating"), zv, defect
+        return "unsettled", zd, ripple, defect
+    moving = [z for z, d in zip(zs, drift) if d > Z_TOL]
+    if moving and all(np.all(np.diff(z[idx]) > 0) or np.all(np.diff(z[idx]) < 0) for z in moving):
+        return "drifting", zd, ripple, defect
+    return "oscillating", zd, ripple, defect
 
 
 # ---- one point, on a worker -------------------------------------------------------------------
@@ -153,12 +157,13 @@ def run_point(point, blobs):
         res = run_closed_loop(point["ctrl"], point["plant"], t_end=T, h=point["h"], ctrl_fmu=fmus["ctrl"],
                               plant_fmu=fmus["plant"], label="sweep")
         m = metrics.compute(res, window=((1 - WINDOW) * T, T))
-        verdict, zv, defect = stability_verdict(res.t, res.ctrl["e"], res.ctrl["z_ff_pos"], res.ctrl["z_ff_neg"],
-                                                res.ctrl["v_ref"])
+        verdict, drift, ripple, defect = stability_verdict(res.t, res.ctrl["e"], res.ctrl["z_ff_pos"],
+                                                           res.ctrl["z_ff_neg"], res.ctrl["v_ref"])
         row.update(status="ok", verdict=verdict, rms_e_mm=m["rms_e_mm"], max_abs_e_mm=m["max_abs_e_mm"],
                    z_ff_pos_final=m["z_ff_pos_final"], z_ff_neg_final=m["z_ff_neg_final"],
                    t_band_z_pos_s=m["t_band_z_pos_s"], t_band_z_neg_s=m["t_band_z_neg_s"],
-                   z_variation_pct=100 * zv, e_period_defect_pct=100 * defect, error="")
+                   z_drift_pct=100 * drift, z_ripple_pct=100 * ripple, e_period_defect_pct=100 * defect,
+                   error="")
     except Exception as exc:  # recorded, the sweep goes on
         row.update(status="error", verdict="failed", error=f"{type(exc).__name__}: {exc}".replace("\n", " "))
     row["wall_time_s"] = time.perf_counter() - t0
@@ -230,21 +235,34 @@ def _fmt(v):
     return str(v)
 
 
-def run_sweep(params, scenario="nominal", t_end=200.0, h=1e-3, out=Path("results/sweep"), workers=None,
-              scheduler=None, progress=True, ctrl_fmu=CTRL_FMU, plant_fmu=PLANT_FMU):
-    """Run the grid on Dask; returns (rows of this run, points skipped as done, wall time [s] from
-    the first submitted point to the last result, without the cluster's start-up)."""
-    from dask.distributed import Client, LocalCluster, as_completed
-    from tqdm import tqdm
+@contextlib.contextmanager
+def dask_client(workers=None, scheduler=None):
+    """A dask.distributed Client: on ``scheduler`` if given, else on a LocalCluster on 127.0.0.1
+    with ``workers`` single-threaded worker processes (default: the cores available)."""
+    from dask.distributed import Client, LocalCluster
 
     from .scenarios import default_workers
 
-    points = grid(params, scenario, t_end, h)
-    key_cols = ["scenario", "t_end_s", "h_s"] + [p[0] for p in params]
+    if scheduler:
+        with Client(scheduler, timeout="20s") as client:
+            yield client
+        return
+    n = workers or default_workers()
+    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None, silence_logs=40) as cluster, Client(cluster) as client:
+        yield client
+
+
+def run_points(points, key_cols, csv_path, client, progress=True, ctrl_fmu=CTRL_FMU, plant_fmu=PLANT_FMU):
+    """Run ``points`` (dicts with key, ctrl, plant, t_end, h) on ``client``; rows appended to
+    ``csv_path`` as they finish, points with an ok row of the same key skipped. Returns (rows of
+    this run, points skipped, wall time [s] from the first submitted point to the last result)."""
+    from dask.distributed import as_completed
+    from tqdm import tqdm
+
     header = key_cols + ROW_METRICS
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    csv_path = out / "sweep.csv"
+    csv_path = Path(csv_path)
+    csv_path.parent.mkdir(parents=True, exist_ok=True)
     kept = []
     if csv_path.is_file():
         with open(csv_path, newline="") as f:
@@ -263,54 +281,56 @@ def run_sweep(params, scenario="nominal", t_end=200.0, h=1e-3, out=Path("results
     skipped = len(points) - len(todo)
     if not todo:
         return [], skipped, 0.0
-
     for f in (ctrl_fmu, plant_fmu):
         if not Path(f).is_file():
             raise UserError(f"FMU not found: {f} (build it with: bash scripts/build_fmus.sh)")
     blobs = {"ctrl": (Path(ctrl_fmu).name, Path(ctrl_fmu).read_bytes()),
              "plant": (Path(plant_fmu).name, Path(plant_fmu).read_bytes())}
-    cluster = None
+    client.wait_for_workers(1, timeout=60)
+    blob_f = client.scatter(blobs, broadcast=True)
     rows = []
-    wall0 = time.perf_counter()  # reset once the workers are up: the rate counts the points only
-    try:
-        if scheduler:
-            client = Client(scheduler, timeout="20s")
-        else:
-            n = workers or default_workers()
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                   dashboard_address=None, silence_logs=40)
-            client = Client(cluster)
-        with client:
-            client.wait_for_workers(1, timeout=60)
-            blob_f = client.scatter(blobs, broadcast=True)
-            wall0 = time.perf_counter()
-            futures = [client.submit(run_point, p, blob_f, pure=False) for p in todo]
-            live = progress and sys.stderr.isatty()
-            bar = tqdm(total=len(points), initial=skipped, desc="points", unit="pt", disable=not live,
-                       file=sys.stderr, dynamic_ncols=True)
-            with open(csv_path, "a", newline="") as f, bar:
-                w = csv.DictWriter(f, fieldnames=header, extrasaction="ignore")
-                for fut in as_completed(futures):
-                    try:
-                        row = fut.result()
-                    except Exception as exc:  # the worker itself was lost
-                        i = futures.index(fut)
-                        row = dict(todo[i]["key"], status="error", verdict="failed",
-                                   error=f"{type(exc).__name__}: {exc}".replace("\n", " "))
-                    rows.append(row)
-                    w.writerow({k: _fmt(v) for k, v in row.items()})
-                    f.flush()
-                    bar.update(1)
-                    if progress and not live:
-                        print(f"[{skipped + len(rows)}/{len(points)}] "
-                              + " ".join(f"{c}={row[c]}" for c in key_cols[3:])
-                              + f": {row['status']}, {row.get('verdict')}"
-                              + (f", RMS e {row['rms_e_mm']:.3f} mm" if row["status"] == "ok" else f": {row['error']}"),
-                              flush=True)
-    finally:
-        if cluster is not None:
-            cluster.close()
+    wall0 = time.perf_counter()
+    futures = [client.submit(run_point, p, blob_f, pure=False) for p in todo]
+    live = progress and sys.stderr.isatty()
+    bar = tqdm(total=len(points), initial=skipped, desc="points", unit="pt", disable=not live,
+               file=sys.stderr, dynamic_ncols=True)
+    swept = [c for c in key_cols if c not in ("scenario", "t_end_s", "h_s")]
+    with open(csv_path, "a", newline="") as f, bar:
+        w = csv.DictWriter(f, fieldnames=header, extrasaction="ignore")
+        for fut in as_completed(futures):
+            try:
+                row = fut.result()
+            except Exception as exc:  # the worker itself was lost
+                row = dict(todo[futures.index(fut)]["key"], status="error", verdict="failed",
+                           error=f"{type(exc).__name__}: {exc}".replace("\n", " "))
+            rows.append(row)
+            w.writerow({k: _fmt(v) for k, v in row.items()})
+            f.flush()
+            bar.update(1)
+            if progress and not live:
+                print(f"[{skipped + len(rows)}/{len(points)}] "
+                      + " ".join(f"{c}={row[c]}" for c in swept)
+                      + f": {row['status']}, {row.get('verdict')}"
+                      + (f", RMS e {row['rms_e_mm']:.3f} mm" if row["status"] == "ok" else f": {row['error']}"),
+                      flush=True)
     return rows, skipped, time.perf_counter() - wall0
+
+
+def run_sweep(params, scenario="nominal", t_end=200.0, h=1e-3, out=Path("results/sweep"), workers=None,
+              scheduler=None, progress=True, ctrl_fmu=CTRL_FMU, plant_fmu=PLANT_FMU):
+    """The grid of ``params`` on Dask into ``out/sweep.csv``; returns what ``run_points`` does."""
+    points = grid(params, scenario, t_end, h)
+    key_cols = ["scenario", "t_end_s", "h_s"] + [p[0] for p in params]
+    csv_path = Path(out) / "sweep.csv"
+    # nothing to do: no cluster is started
+    if csv_path.is_file():
+        with open(csv_path, newline="") as f:
+            old = list(csv.DictReader(f))
+        done = {_key(r, key_cols) for r in old if r.get("status") == "ok"}
+        if all(_key(p["key"], key_cols) in done for p in points):
+            return run_points(points, key_cols, csv_path, None, progress, ctrl_fmu, plant_fmu)
+    with dask_client(workers, scheduler) as client:
+        return run_points(points, key_cols, csv_path, client, progress, ctrl_fmu, plant_fmu)
 
 
 def add_arguments(ap):

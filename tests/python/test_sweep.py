@@ -40,29 +40,35 @@ def _signals(T, z_pos, z_neg, e_extra=None, dt=0.01):
 
 def test_verdict_on_made_up_signals():
     T = 400.0  # W = 320-400 s holds three samples one path period (35.67 s) apart
+    P = RefPath().period
     const = lambda t: np.full_like(t, 26.5)
     # settled states, periodic error
     assert sweep.stability_verdict(*_signals(T, const, const))[0] == "converged"
-    # a state still rising by 5 % over W: drifting
+    # a ripple of 10 % locked to the path (adapting in every move) is a steady state
+    locked = lambda t: 26.5 * (1 + 0.05 * np.sin(2 * np.pi * t / P))
+    v, drift, ripple, _ = sweep.stability_verdict(*_signals(T, locked, const))
+    assert v == "converged" and drift < 0.02 and ripple > 0.09
+    # a state still rising by 4 % over W: drifting
     rise = lambda t: 26.5 * (1 + 0.25 * t / T)
     assert sweep.stability_verdict(*_signals(T, rise, const))[0] == "drifting"
-    # a state swinging +-3 % with a 50 s period: oscillating
+    # a state swinging +-3 % with a 50 s period (not the path's): oscillating
     swing = lambda t: 26.5 * (1 + 0.03 * np.sin(2 * np.pi * t / 50.0))
-    v, zv, _ = sweep.stability_verdict(*_signals(T, const, swing))
-    assert v == "oscillating" and zv > 0.02
+    v, drift, _, _ = sweep.stability_verdict(*_signals(T, const, swing))
+    assert v == "oscillating" and drift > 0.02
     # settled states but a limit cycle of 2 mm at 7 s in e: not periodic with the path
-    v, _, defect = sweep.stability_verdict(*_signals(T, const, const, lambda t: 2e-3 * np.sin(2 * np.pi * t / 7.0)))
+    v, _, _, defect = sweep.stability_verdict(*_signals(T, const, const, lambda t: 2e-3 * np.sin(2 * np.pi * t / 7.0)))
     assert v == "oscillating" and defect > 0.1
     # lost tracking, and non-finite states
-    assert sweep.stability_verdict(*_signals(T, const, const, lambda t: 0.2 * (t > 390)))[0] == "diverged"
+    assert sweep.stability_verdict(*_signals(T, const, const, lambda t: 0.3 * (t > 390)))[0] == "diverged"
     nan_late = lambda t: np.where(t > 100, np.nan, 26.5)
     assert sweep.stability_verdict(*_signals(T, nan_late, const))[0] == "diverged"
-    # a short run that has not settled cannot tell drift from oscillation
-    rise60 = lambda t: 26.5 * (1 + 0.25 * t / 60.0)
-    assert sweep.stability_verdict(*_signals(60.0, rise60, const))[0] == "unsettled"
+    # W with two samples cannot tell drift from oscillation; a run under two periods says nothing
+    rise300 = lambda t: 26.5 * (1 + 0.25 * t / 300.0)
+    assert sweep.stability_verdict(*_signals(300.0, rise300, const))[0] == "unsettled"
+    assert sweep.stability_verdict(*_signals(60.0, const, const))[0] == "too_short"
     # the period is measured from v_ref
     t, _, _, _, v_ref = _signals(T, const, const)
-    assert sweep.path_period(t, v_ref) == pytest.approx(RefPath().period, abs=0.011)
+    assert sweep.path_period(t, v_ref) == pytest.approx(P, abs=0.011)
 
 
 # ---- the command --------------------------------------------------------------------------
