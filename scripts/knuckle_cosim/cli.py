@@ -1,4 +1,4 @@
-"""Command line: ``python -m knuckle_cosim {run,scenarios,figures,validate,system,sweep} [--help]``.
+"""Command line: ``python -m knuckle_cosim {run,scenarios,figures,validate,system,sweep,studies} [--help]``.
 
 A bad argument or a parameter the FMU refuses ends in one line on stderr and exit status 2
 (a failure of an FMU call during a run: one line, exit status 1); ``--debug`` shows the traceback.
@@ -124,6 +124,13 @@ def build_parser():
                        description=sweep.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sweep.add_arguments(w)
     w.set_defaults(func=sweep.run)
+
+    from . import studies
+
+    st = sub.add_parser("studies", parents=[common], help="the adaptation-gain map and the robustness study on Dask",
+                        description=studies.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    studies.add_arguments(st)
+    st.set_defaults(func=studies.run)
     return ap
 
 

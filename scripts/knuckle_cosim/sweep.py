@@ -18,7 +18,8 @@ checkout, only this package and its pinned dependencies.
 
 Output: ``DIR/sweep.csv``, one row per point, appended (and flushed) as each point finishes: the
 swept values, ``status`` (ok or error), the stability verdict, RMS and max |e| over the last 20 %
-of the run, final z+/z-, the 2 % band times of z+/z-, the wall time on the worker and the error
+of the run, final z+/z-, the 2 % band times of z+/z-, the convergence time ``t_conv_s``
+(``convergence_time``), the verdict's measures, the wall time on the worker and the error
 message of a failed point. A point that raises (a value the FMU refuses, a failed step) is
 recorded with ``status=error`` and its message; the other points go on, and the command exits with
 status 1 at the end. A rerun with the same ``--out`` skips the points that already have an ``ok``
@@ -34,7 +35,8 @@ and each adaptive state z is sampled once per period in W at the phase of the ru
   178 s with the default path);
 * ``converged``: the per-period samples of each state differ by at most 2 % of |z(T)| (the
   "drift"), and e is periodic with the path: the RMS of e(t) - e(t - P) over the last period is at
-  most 10 % of the RMS of e over it (the "defect"). A ripple of z within each period (the states
+  most 10 % of the RMS of e over it (the "defect"), or at most 0.5 mm (a third of the best RMS
+  error of 1.6 mm: a slowly settling state changes a small e by more than 10 % per period). A ripple of z within each period (the states
   adapt during every move and rest in the dwells) is allowed: that is a steady state locked to the
   path, and it is reported as ``z_ripple_pct`` (max - min over the last period relative to |z(T)|);
 * ``unsettled``: not converged, and only two samples (W < 2 P, T < 10 P = 357 s): too short to
@@ -65,10 +67,11 @@ from . import CTRL_FMU, PLANT_FMU
 from .errors import UserError
 
 ROW_METRICS = ["status", "verdict", "rms_e_mm", "max_abs_e_mm", "z_ff_pos_final", "z_ff_neg_final",
-               "t_band_z_pos_s", "t_band_z_neg_s", "z_drift_pct", "z_ripple_pct", "e_period_defect_pct",
+               "t_band_z_pos_s", "t_band_z_neg_s", "t_conv_s", "z_drift_pct", "z_ripple_pct", "e_period_defect_pct",
                "wall_time_s", "worker", "error"]
 Z_TOL = 0.02  # states: max - min over W relative to |z(T)|
-E_PERIODIC_TOL = 0.10  # e(t) - e(t-P) over the last period, relative RMS
+E_PERIODIC_TOL = 0.10  # e(t) - e(t-P) over the last period, relative RMS ...
+E_PERIODIC_FLOOR = 0.5e-3  # m ... unless below 0.5 mm RMS (a third of the best RMS error, 1.6 mm)
 E_DIVERGED = 0.25  # m, max |e| over W: more than half the path's 0.46 m travel
 WINDOW = 0.2  # the last 20 % of the run
 
@@ -108,9 +111,11 @@ def stability_verdict(t, e, z_pos, z_neg, v_ref):
     ripple = max(rel(float(np.ptp(z[-k:])), z[-1]) for z in zs)
     last, prev = e[-k:], e[-2 * k:-k]
     rms = float(np.sqrt(np.mean(last**2)))
-    defect = float(np.sqrt(np.mean((last - prev) ** 2))) / rms if rms > 0 else 0.0
+    change = float(np.sqrt(np.mean((last - prev) ** 2)))
+    defect = change / rms if rms > 0 else 0.0
+    periodic = defect <= E_PERIODIC_TOL or change <= E_PERIODIC_FLOOR
     zd = max(drift)
-    if zd <= Z_TOL and defect <= E_PERIODIC_TOL:
+    if zd <= Z_TOL and periodic:
         return "converged", zd, ripple, defect
     if len(idx) < 3:
         return "unsettled", zd, ripple, defect
@@ -118,6 +123,26 @@ def stability_verdict(t, e, z_pos, z_neg, v_ref):
     if moving and all(np.all(np.diff(z[idx]) > 0) or np.all(np.diff(z[idx]) < 0) for z in moving):
         return "drifting", zd, ripple, defect
     return "oscillating", zd, ripple, defect
+
+
+def convergence_time(t, z_pos, z_neg, v_ref, band=Z_TOL):
+    """The time from which on the per-period samples of both states (z(T - kP), k = 0, 1, ...) stay
+    within ``band`` of their final value z(T); nan without a path period. Unlike the 2 % band of
+    z itself this ignores the ripple within each period, which at high gains exceeds 2 %."""
+    t = np.asarray(t)
+    P = path_period(t, np.asarray(v_ref))
+    if not math.isfinite(P):
+        return math.nan
+    k = int(round(P / (t[1] - t[0])))
+    idx = np.arange(len(t) - 1, -1, -k)[::-1]
+    out = t[idx[0]]
+    for z in (np.asarray(z_pos), np.asarray(z_neg)):
+        zi = z[idx]
+        outside = np.abs(zi - z[-1]) > band * abs(z[-1])
+        if outside.any():
+            j = int(np.flatnonzero(outside)[-1])
+            out = max(out, t[idx[j + 1]] if j + 1 < len(idx) else math.nan)
+    return float(out)
 
 
 # ---- one point, on a worker -------------------------------------------------------------------
@@ -162,6 +187,7 @@ def run_point(point, blobs):
         row.update(status="ok", verdict=verdict, rms_e_mm=m["rms_e_mm"], max_abs_e_mm=m["max_abs_e_mm"],
                    z_ff_pos_final=m["z_ff_pos_final"], z_ff_neg_final=m["z_ff_neg_final"],
                    t_band_z_pos_s=m["t_band_z_pos_s"], t_band_z_neg_s=m["t_band_z_neg_s"],
+                   t_conv_s=convergence_time(res.t, res.ctrl["z_ff_pos"], res.ctrl["z_ff_neg"], res.ctrl["v_ref"]),
                    z_drift_pct=100 * drift, z_ripple_pct=100 * ripple, e_period_defect_pct=100 * defect,
                    error="")
     except Exception as exc:  # recorded, the sweep goes on
@@ -287,7 +313,8 @@ def run_points(points, key_cols, csv_path, client, progress=True, ctrl_fmu=CTRL_
     blobs = {"ctrl": (Path(ctrl_fmu).name, Path(ctrl_fmu).read_bytes()),
              "plant": (Path(plant_fmu).name, Path(plant_fmu).read_bytes())}
     client.wait_for_workers(1, timeout=60)
-    blob_f = client.scatter(blobs, broadcast=True)
+    blob_f = client.scatter(blobs, broadcast=True, hash=False)  # a fresh key per call: a second run on
+    # the same client must not share a key with data the scheduler is releasing (that hung)
     rows = []
     wall0 = time.perf_counter()
     futures = [client.submit(run_point, p, blob_f, pure=False) for p in todo]

@@ -66,6 +66,15 @@ def test_verdict_on_made_up_signals():
     rise300 = lambda t: 26.5 * (1 + 0.25 * t / 300.0)
     assert sweep.stability_verdict(*_signals(300.0, rise300, const))[0] == "unsettled"
     assert sweep.stability_verdict(*_signals(60.0, const, const))[0] == "too_short"
+    # a small e changing by less than 0.5 mm RMS from period to period counts as periodic
+    v, _, _, defect = sweep.stability_verdict(*_signals(T, const, const, lambda t: 3e-4 * np.sin(2 * np.pi * t / 7.0)))
+    assert v == "converged" and defect > 0.1
+    # convergence time: the per-period samples of a state that settles at 200 s
+    settle = lambda t: 26.5 * (1 + 0.5 * np.clip(1 - t / 200.0, 0, None))
+    t, _, zp, zn, v_ref = _signals(T, settle, const)
+    tc = sweep.convergence_time(t, zp, zn, v_ref)
+    assert 190.0 - P < tc <= 200.0 + P  # within one period of where it enters the 2 % band (196 s)
+    assert sweep.convergence_time(t, zn, zn, v_ref) == pytest.approx(t[(len(t) - 1) % int(round(P / 0.01))], abs=0.02)
     # the period is measured from v_ref
     t, _, _, _, v_ref = _signals(T, const, const)
     assert sweep.path_period(t, v_ref) == pytest.approx(P, abs=0.011)
