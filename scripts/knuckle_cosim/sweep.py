@@ -36,16 +36,18 @@ and each adaptive state z is sampled once per period in W at the phase of the ru
 * ``converged``: the per-period samples of each state differ by at most 2 % of |z(T)| (the
   "drift"), and e is periodic with the path: the RMS of e(t) - e(t - P) over the last period is at
   most 10 % of the RMS of e over it (the "defect"), or at most 0.5 mm (a third of the best RMS
-  error of 1.6 mm: a slowly settling state changes a small e by more than 10 % per period). A ripple of z within each period (the states
-  adapt during every move and rest in the dwells) is allowed: that is a steady state locked to the
-  path, and it is reported as ``z_ripple_pct`` (max - min over the last period relative to |z(T)|);
+  error of 1.6 mm: a slowly settling state changes a small e by more than 10 % per period). A
+  ripple of z within each period (the states adapt during every move and rest in the dwells) of
+  up to 50 % of |z(T)| is allowed: that is a steady state locked to the path; it is reported as
+  ``z_ripple_pct`` (max - min over the last period relative to |z(T)|);
 * ``unsettled``: not converged, and only two samples (W < 2 P, T < 10 P = 357 s): too short to
   tell drift from oscillation;
 * ``drifting``: not converged, and every state that drifts by more than 2 % does so monotonically
   over the samples: still adapting, a longer run may converge;
 * ``oscillating``: anything else: a state that goes up and down from period to period by more
-  than 2 %, or settled states with an e that is not periodic with the path (a limit cycle of its
-  own).
+  than 2 %, settled states with an e that is not periodic with the path (a limit cycle of its
+  own), or a state whose ripple within each period exceeds 50 % of its value (it follows every
+  move instead of estimating a gain).
 """
 
 from __future__ import annotations
@@ -72,6 +74,7 @@ ROW_METRICS = ["status", "verdict", "rms_e_mm", "max_abs_e_mm", "z_ff_pos_final"
 Z_TOL = 0.02  # states: max - min over W relative to |z(T)|
 E_PERIODIC_TOL = 0.10  # e(t) - e(t-P) over the last period, relative RMS ...
 E_PERIODIC_FLOOR = 0.5e-3  # m ... unless below 0.5 mm RMS (a third of the best RMS error, 1.6 mm)
+Z_RIPPLE_MAX = 0.5  # a state swinging by more than half its value within every period
 E_DIVERGED = 0.25  # m, max |e| over W: more than half the path's 0.46 m travel
 WINDOW = 0.2  # the last 20 % of the run
 
@@ -116,7 +119,9 @@ def stability_verdict(t, e, z_pos, z_neg, v_ref):
     periodic = defect <= E_PERIODIC_TOL or change <= E_PERIODIC_FLOOR
     zd = max(drift)
     if zd <= Z_TOL and periodic:
-        return "converged", zd, ripple, defect
+        # locked to the path; but a state that swings by more than half its value in every period
+        # no longer estimates a gain, it follows each move: an oscillation locked to the path
+        return ("converged" if ripple <= Z_RIPPLE_MAX else "oscillating"), zd, ripple, defect
     if len(idx) < 3:
         return "unsettled", zd, ripple, defect
     moving = [z for z, d in zip(zs, drift) if d > Z_TOL]
@@ -269,14 +274,38 @@ def dask_client(workers=None, scheduler=None):
 
     from .scenarios import default_workers
 
+    def forget(client):
+        for k in [k for k in _SCATTERED if k[1] == client.id]:
+            del _SCATTERED[k]
+
     if scheduler:
         with Client(scheduler, timeout="20s") as client:
-            yield client
+            try:
+                yield client
+            finally:
+                forget(client)
         return
     n = workers or default_workers()
     with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                       dashboard_address=None, silence_logs=40) as cluster, Client(cluster) as client:
-        yield client
+        try:
+            yield client
+        finally:
+            forget(client)
+
+
+_SCATTERED: dict = {}
+
+
+def _scattered(client, blobs):
+    """The FMU bytes scattered to every worker once per client and content, the future kept for
+    the client's life. (A second scatter of the same bytes on one client hung the run with
+    distributed 2026.11.0, with and without hash=False: no task reached a worker.)"""
+    digest = hashlib.sha256(b"".join(data for _, data in blobs.values())).hexdigest()
+    key = (id(client), client.id, digest)
+    if key not in _SCATTERED:
+        _SCATTERED[key] = client.scatter(blobs, broadcast=True)
+    return _SCATTERED[key]
 
 
 def run_points(points, key_cols, csv_path, client, progress=True, ctrl_fmu=CTRL_FMU, plant_fmu=PLANT_FMU):
@@ -313,8 +342,7 @@ def run_points(points, key_cols, csv_path, client, progress=True, ctrl_fmu=CTRL_
     blobs = {"ctrl": (Path(ctrl_fmu).name, Path(ctrl_fmu).read_bytes()),
              "plant": (Path(plant_fmu).name, Path(plant_fmu).read_bytes())}
     client.wait_for_workers(1, timeout=60)
-    blob_f = client.scatter(blobs, broadcast=True, hash=False)  # a fresh key per call: a second run on
-    # the same client must not share a key with data the scheduler is releasing (that hung)
+    blob_f = _scattered(client, blobs)
     rows = []
     wall0 = time.perf_counter()
     futures = [client.submit(run_point, p, blob_f, pure=False) for p in todo]

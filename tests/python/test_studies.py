@@ -48,3 +48,20 @@ def test_robustness_draws_are_seeded():
     for p in a:
         for k, (lo, hi) in studies.RANGES.items():
             assert lo <= float(p["plant"][k]) <= hi
+
+
+@pytest.mark.parametrize("gamma, verdict", [("1000", "converged"), ("100000", "oscillating")])
+def test_verdict_on_real_loops(fmus, gamma, verdict):
+    """Differential MIT, nominal, kp = 7, 400 s (W = 320-400 s, three per-period samples): with
+    gamma_mit = 1000 the states settle within the first two periods; with 1e5 they swing by more
+    than their own size from period to period (measured in the full study at 1000 s as well)."""
+    params = [("law", "ctrl", "law", ["mit_differential"]), ("gamma_mit", "ctrl", "gamma_mit", [gamma])]
+    (point,) = sweep.grid(params, "nominal", 400.0, 1e-3)
+    blobs = {k: (Path(f).name, Path(f).read_bytes()) for k, f in fmus.items()}
+    row = sweep.run_point(point, blobs)
+    assert row["status"] == "ok", row["error"]
+    assert row["verdict"] == verdict
+    if verdict == "converged":
+        assert row["z_drift_pct"] < 0.01 and row["t_conv_s"] < 150 and row["rms_e_mm"] < 2.0
+    else:
+        assert row["z_drift_pct"] > 50

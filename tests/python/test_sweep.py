@@ -48,6 +48,10 @@ def test_verdict_on_made_up_signals():
     locked = lambda t: 26.5 * (1 + 0.05 * np.sin(2 * np.pi * t / P))
     v, drift, ripple, _ = sweep.stability_verdict(*_signals(T, locked, const))
     assert v == "converged" and drift < 0.02 and ripple > 0.09
+    # ... but a state that swings by more than half its value in every period oscillates
+    big = lambda t: 26.5 * (1 + 0.4 * np.sin(2 * np.pi * t / P))
+    v, drift, ripple, _ = sweep.stability_verdict(*_signals(T, big, const))
+    assert v == "oscillating" and drift < 0.02 and ripple > 0.5
     # a state still rising by 4 % over W: drifting
     rise = lambda t: 26.5 * (1 + 0.25 * t / T)
     assert sweep.stability_verdict(*_signals(T, rise, const))[0] == "drifting"
