@@ -355,14 +355,15 @@ def write_container_fmu(path=LOOP_FMU, ctrl_fmu=CTRL_FMU, plant_fmu=PLANT_FMU):
         (Path(tmp) / "unzipped").mkdir()  # create_container_fmu empties it first
         create_container_fmu(config, Path(tmp) / "unzipped", out)
         # Repack what fmpy wrote, leaving out two things it adds that do not belong: the binaries
-        # for platforms the nested FMUs do not support (they ship linux64 only, so the container's
-        # win64/darwin64 binaries could not load them), and "Container.zip", a stray partial copy
+        # for platforms that not every nested FMU supports (ours ship linux64 and, with the cross
+        # tools, win64; the container's darwin64 binary could not load them), and "Container.zip", a stray partial copy
         # of the archive itself (make_archive writes into the directory it packs). Fixed time
         # stamps: the same FMUs give the same container.
-        platforms = set()
+        platforms = None
         for f in files.values():
             with zipfile.ZipFile(f) as z:
-                platforms |= {n.split("/")[1] for n in z.namelist() if n.startswith("binaries/") and n.count("/") >= 2}
+                mine = {n.split("/")[1] for n in z.namelist() if n.startswith("binaries/") and n.count("/") >= 2}
+            platforms = mine if platforms is None else platforms & mine
         with zipfile.ZipFile(out) as src, zipfile.ZipFile(path.with_suffix(".fmu.tmp"), "w") as dst:
             for info in sorted(src.infolist(), key=lambda i: i.filename):
                 n = info.filename

@@ -27,7 +27,8 @@ def loop_fmu(fmus, tmp_path_factory):
     return system.write_container_fmu(tmp_path_factory.mktemp("loop") / "ClosedLoop.fmu", fmus["ctrl"], fmus["plant"])
 
 
-def test_contents_and_validator(loop_fmu):
+def test_contents_and_validator(loop_fmu, fmus):
+    loop_fmu_inputs = fmus
     assert validate_fmu(str(loop_fmu)) == []
     md = fmpy.read_model_description(str(loop_fmu))
     assert md.coSimulation.modelIdentifier == "container_fmu"
@@ -37,8 +38,15 @@ def test_contents_and_validator(loop_fmu):
     assert params == {f"{c}.{n}" for c, n in system.LOOP_PARAMETERS}
     with zipfile.ZipFile(loop_fmu) as z:
         names = set(z.namelist())
-    # only the platform the nested FMUs support, no stray archive
-    assert {n for n in names if n.startswith("binaries/")} == {"binaries/linux64/container_fmu.so"}
+    # only the platforms every nested FMU supports, no stray archive
+    nested = None
+    for f in (loop_fmu_inputs["ctrl"], loop_fmu_inputs["plant"]):
+        with zipfile.ZipFile(f) as z:
+            mine = {n.split("/")[1] for n in z.namelist() if n.startswith("binaries/") and n.count("/") >= 2}
+        nested = mine if nested is None else nested & mine
+    ext = {"linux64": "so", "win64": "dll"}
+    assert "linux64" in nested
+    assert {n for n in names if n.startswith("binaries/")} == {f"binaries/{p}/container_fmu.{ext[p]}" for p in nested}
     assert "resources/KnuckleCylinder/binaries/linux64/KnuckleCylinder.so" in names
     assert "Container.zip" not in names
 
