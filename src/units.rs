@@ -32,6 +32,8 @@ pub fn all() -> Vec<Unit> {
         Unit::si("kg/m3", [1, -3, 0, 0, 0, 0, 0, 0]),
         Unit::si("rad", [0, 0, 0, 0, 0, 0, 0, 1]).display("deg", DEG, 0.0),
         Unit::si("rad/s", [0, 0, -1, 0, 0, 0, 0, 1]).display("deg/s", DEG, 0.0),
+        Unit::si("rad/s2", [0, 0, -2, 0, 0, 0, 0, 1]).display("deg/s2", DEG, 0.0),
+        Unit::si("Pa/s", [1, -1, -3, 0, 0, 0, 0, 0]).display("bar/s", 1e-5, 0.0),
         // Orifice flow coefficient Q = k*sqrt(dp): m3/(s*Pa^0.5) = m^3.5 kg^-0.5 s^0 ... not an
         // integer-exponent unit, so it is declared without a BaseUnit (allowed by the schema).
         Unit {

@@ -81,3 +81,38 @@ fn plant_declared_ranges_are_accepted_ranges() {
         o.len()
     );
 }
+
+/// States of the plant that visit every branch of the right-hand side: both directions of
+/// spool and motion, inside and outside the deadband, check valves and CBVs opening, both end
+/// stops, chambers near p_min. y = [x, omega, p_A1, p_B1, p_A, p_B, u_a, u_b, u_s].
+fn plant_points() -> Vec<Vec<f64>> {
+    vec![
+        vec![0.31, 0.012, 95e5, 42e5, 88e5, 61e5, 0.35, 0.6, 0.45],
+        vec![0.45, -0.02, 30e5, 120e5, 150e5, 118e5, 0.7, 0.2, -0.55],
+        vec![0.2, 0.004, 140e5, 10e5, 139e5, 40e5, 0.5, 0.5, 0.05],
+        vec![0.1, -0.004, 8e5, 150e5, 30e5, 149.5e5, 0.3, 0.9, -0.1],
+        vec![-0.002, -0.01, 20e5, 20e5, 15e5, 25e5, 0.1, 0.1, 0.3],
+        vec![0.603, 0.01, 20e5, 20e5, 25e5, 15e5, 0.1, 0.1, -0.3],
+        // spool just below centre: p_load switches from B1 to A1 under the perturbation
+        vec![0.3, 0.001, 1e3, 5e3, 2e3, 90e5, 0.2, 0.4, -1e-7],
+    ]
+}
+
+#[test]
+fn plant_states_are_its_declared_state_variables() {
+    if let Err(e) =
+        fmi::conformance::states_are_the_declared_variables::<KnuckleCylinder>(&plant_points())
+    {
+        panic!("{e}");
+    }
+}
+
+#[test]
+fn plant_dependencies_of_derivatives_and_outputs_are_exact() {
+    // cross-piston leakage on, so that the chamber pressures see each other
+    let mut m = KnuckleCylinder::default();
+    m.p.g_int = 1e-12;
+    if let Err(e) = fmi::conformance::dependencies_are_exact(m, &plant_points()) {
+        panic!("{e}");
+    }
+}

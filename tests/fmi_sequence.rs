@@ -224,13 +224,16 @@ fn instantiate_refusals(fmu: &'static Fmu) {
             Box::new(|a| a.name = Some("")),
             &["instanceName", "empty"],
         ),
-        (
-            "ModelExchange",
-            Box::new(|a| a.fmu_type = MODEL_EXCHANGE),
-            &["fmuType", "co-simulation"],
-        ),
         ("fmuType 7", Box::new(|a| a.fmu_type = 7), &["fmuType"]),
     ];
+    let mut cases = cases;
+    if !fmu.has_model_exchange() {
+        cases.push((
+            "ModelExchange",
+            Box::new(|a| a.fmu_type = MODEL_EXCHANGE),
+            &["fmuType", "co-simulation FMU only"],
+        ));
+    }
     for (what, change, words) in cases {
         let mut a = InstantiateArgs::new(fmu, "refused");
         change(&mut a);

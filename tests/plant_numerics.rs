@@ -275,10 +275,16 @@ fn variables_are_unique_consistent_and_bound_to_their_own_fields() {
     let mut names = std::collections::HashSet::new();
     for v in &vars {
         assert!(names.insert(v.name), "duplicate {}", v.name);
-        let ok = v.name.chars().next().unwrap().is_ascii_alphabetic()
-            && v.name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || c == '_');
+        // an identifier, or der(identifier) for a state derivative
+        let base = match v.derivative_of {
+            Some(s) => {
+                assert_eq!(v.name, format!("der({s})"));
+                s
+            }
+            None => v.name,
+        };
+        let ok = base.chars().next().unwrap().is_ascii_alphabetic()
+            && base.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
         assert!(ok, "not an identifier: {}", v.name);
         assert!(!v.description.is_empty(), "{} has no description", v.name);
         if !matches!(v.access, Access::Real(..)) {
@@ -298,7 +304,12 @@ fn variables_are_unique_consistent_and_bound_to_their_own_fields() {
             );
         }
         if v.causality == Causality::Output {
-            assert!(v.depends_on.is_empty(), "{} has direct feedthrough", v.name);
+            // the spool command feeds through to no output (checked in full on the XML below)
+            assert!(
+                !v.depends_on.contains(&"u"),
+                "{} has direct feedthrough of u",
+                v.name
+            );
         }
     }
     // every declared unit is used
@@ -400,11 +411,50 @@ fn model_description_derives_without_error() {
     ] {
         assert!(xml.contains(needle), "model description lacks {needle}");
     }
-    // no direct feedthrough: every <Unknown> under <Outputs> has an empty dependency list
-    let outputs = &xml[xml.find("<Outputs>").unwrap()..xml.find("</Outputs>").unwrap()];
-    let n = outputs.matches("<Unknown ").count();
-    assert!(n >= 16, "only {n} outputs");
-    assert_eq!(outputs.matches("dependencies=\"\"").count(), n, "{outputs}");
+    // Dependencies of the outputs: on states, and on inputs only where Model Exchange evaluates
+    // an output at the current input (the compensator sees p_s, the rod force F_ext). The spool
+    // command u feeds through to no output, so the loop with the controller has no algebraic
+    // loop. (In co-simulation the outputs are those at the end of the last step, so these
+    // declarations are conservative there.)
+    let md = model_description::read(&xml).unwrap();
+    let vars = &md.model_variables.variables;
+    let name = |i: u32| vars[i as usize - 1].name.as_str();
+    let outputs = &md.model_structure.outputs.as_ref().unwrap().unknowns;
+    assert!(outputs.len() >= 16, "only {} outputs", outputs.len());
+    let inputs = ["u", "p_s", "F_ext", "M_ext"];
+    let states = [
+        "x", "omega", "p_A1", "p_B1", "p_A", "p_B", "u_cbv_a", "u_cbv_b", "u_s",
+    ];
+    for o in outputs {
+        let deps: Vec<&str> = o
+            .dependencies
+            .as_ref()
+            .unwrap()
+            .iter()
+            .map(|&i| name(i))
+            .collect();
+        let fed: Vec<&str> = deps
+            .iter()
+            .copied()
+            .filter(|d| inputs.contains(d))
+            .collect();
+        let want: &[&str] = match name(o.index) {
+            "p_P" | "u_pc" | "Q_in" => &["p_s"],
+            "F_cyl" => &["F_ext"],
+            _ => &[],
+        };
+        assert_eq!(fed, want, "{}: {deps:?}", name(o.index));
+        assert!(deps
+            .iter()
+            .all(|d| inputs.contains(d) || states.contains(d)));
+        if states.contains(&name(o.index)) {
+            assert_eq!(
+                deps,
+                [name(o.index)],
+                "a state output depends on itself only"
+            );
+        }
+    }
 }
 
 /// Retract into the end stop (stall against the stop with CBV a wide open and chamber A near

@@ -12,7 +12,7 @@
 use crate::instance::{Got, Instance, Kind, Sink, Status, Value};
 use crate::model::Model;
 use crate::snapshot::Snapshot;
-use crate::state::Func;
+use crate::state::{Func, Interface};
 use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
@@ -28,6 +28,18 @@ pub type fmi2Byte = c_char;
 pub type fmi2Status = c_int;
 pub type fmi2Type = c_int;
 pub type fmi2StatusKind = c_int;
+
+/// `fmi2EventInfo` (Model Exchange).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default)]
+pub struct fmi2EventInfo {
+    pub newDiscreteStatesNeeded: fmi2Boolean,
+    pub terminateSimulation: fmi2Boolean,
+    pub nominalsOfContinuousStatesChanged: fmi2Boolean,
+    pub valuesOfContinuousStatesChanged: fmi2Boolean,
+    pub nextEventTimeDefined: fmi2Boolean,
+    pub nextEventTime: fmi2Real,
+}
 
 pub const fmi2True: fmi2Boolean = 1;
 pub const fmi2False: fmi2Boolean = 0;
@@ -249,15 +261,26 @@ pub unsafe fn instantiate<M: Model, const ID: u64>(
             );
             std::ptr::null_mut()
         };
-        if fmu_type != fmi2CoSimulation {
-            return fail(
-                &mut log,
-                format!(
-                    "fmuType {fmu_type} requested, but {} is a co-simulation FMU only",
-                    M::info().model_identifier
-                ),
-            );
-        }
+        let interface = match fmu_type {
+            fmi2CoSimulation => Interface::CoSimulation,
+            fmi2ModelExchange if Instance::<M>::supports(Interface::ModelExchange) => {
+                Interface::ModelExchange
+            }
+            _ => {
+                let offered = if Instance::<M>::supports(Interface::ModelExchange) {
+                    "a Model Exchange (0) and co-simulation (1) FMU"
+                } else {
+                    "a co-simulation FMU only"
+                };
+                return fail(
+                    &mut log,
+                    format!(
+                        "fmuType {fmu_type} requested, but {} is {offered}",
+                        M::info().model_identifier
+                    ),
+                );
+            }
+        };
         match arg_str(guid, "fmuGUID") {
             Err(e) => return fail(&mut log, e),
             Ok(g) if g != guid_compiled => {
@@ -268,7 +291,13 @@ pub unsafe fn instantiate<M: Model, const ID: u64>(
             }
             Ok(_) => {}
         }
-        let inst = Instance::<M>::new(&name, guid_compiled, logging_on != 0, Box::new(log));
+        let inst = Instance::<M>::new_for(
+            interface,
+            &name,
+            guid_compiled,
+            logging_on != 0,
+            Box::new(log),
+        );
         let comp = Box::new(Component {
             tag: COMPONENT_TAG,
             id: model_id(guid_compiled),
@@ -848,6 +877,160 @@ pub unsafe fn get_string_status<M: Model, const ID: u64>(
     })
 }
 
+// ---- Model Exchange (FMI 2.0 §3.2). Every entry point checks the calling sequence against
+// the Model Exchange table first, so on a co-simulation instance each answers fmi2Error.
+
+pub unsafe fn enter_event_mode<M: Model, const ID: u64>(c: fmi2Component) -> fmi2Status {
+    with::<M, ID>(c, "fmi2EnterEventMode", |i| i.enter_event_mode())
+}
+
+pub unsafe fn new_discrete_states<M: Model, const ID: u64>(
+    c: fmi2Component,
+    info: *mut fmi2EventInfo,
+) -> fmi2Status {
+    with::<M, ID>(c, "fmi2NewDiscreteStates", |inst| {
+        const F: &str = "fmi2NewDiscreteStates";
+        if let Err(s) = inst.check(Func::NewDiscreteStates, F) {
+            return s;
+        }
+        if info.is_null() {
+            return inst.fail(F, "fmi2EventInfo is NULL");
+        }
+        match inst.new_discrete_states() {
+            Ok(e) => {
+                let b = |x: bool| if x { fmi2True } else { fmi2False };
+                *info = fmi2EventInfo {
+                    newDiscreteStatesNeeded: b(e.new_discrete_states_needed),
+                    terminateSimulation: b(e.terminate_simulation),
+                    nominalsOfContinuousStatesChanged: b(e.nominals_of_continuous_states_changed),
+                    valuesOfContinuousStatesChanged: b(e.values_of_continuous_states_changed),
+                    nextEventTimeDefined: b(e.next_event_time.is_some()),
+                    nextEventTime: e.next_event_time.unwrap_or(0.0),
+                };
+                Status::Ok
+            }
+            Err(s) => s,
+        }
+    })
+}
+
+pub unsafe fn enter_continuous_time_mode<M: Model, const ID: u64>(c: fmi2Component) -> fmi2Status {
+    with::<M, ID>(c, "fmi2EnterContinuousTimeMode", |i| {
+        i.enter_continuous_time_mode()
+    })
+}
+
+pub unsafe fn completed_integrator_step<M: Model, const ID: u64>(
+    c: fmi2Component,
+    _no_set_fmu_state_prior: fmi2Boolean,
+    enter_event_mode: *mut fmi2Boolean,
+    terminate_simulation: *mut fmi2Boolean,
+) -> fmi2Status {
+    with::<M, ID>(c, "fmi2CompletedIntegratorStep", |inst| {
+        const F: &str = "fmi2CompletedIntegratorStep";
+        if let Err(s) = inst.check(Func::CompletedIntegratorStep, F) {
+            return s;
+        }
+        if enter_event_mode.is_null() || terminate_simulation.is_null() {
+            return inst.fail(F, "enterEventMode or terminateSimulation is NULL");
+        }
+        match inst.completed_integrator_step() {
+            Ok((e, t)) => {
+                *enter_event_mode = if e { fmi2True } else { fmi2False };
+                *terminate_simulation = if t { fmi2True } else { fmi2False };
+                Status::Ok
+            }
+            Err(s) => s,
+        }
+    })
+}
+
+pub unsafe fn set_time<M: Model, const ID: u64>(c: fmi2Component, t: fmi2Real) -> fmi2Status {
+    with::<M, ID>(c, "fmi2SetTime", |i| i.set_time(t))
+}
+
+/// [`with`] for a Model Exchange vector call: check the calling sequence, then the array (NULL
+/// only with length 0), then run `f`.
+unsafe fn with_vector<M: Model, const ID: u64>(
+    c: fmi2Component,
+    func: &'static str,
+    which: Func,
+    p: *mut fmi2Real,
+    n: usize,
+    f: impl FnOnce(&mut Instance<M>, &mut [f64]) -> Status,
+) -> fmi2Status {
+    with::<M, ID>(c, func, |inst| {
+        if let Err(s) = inst.check(which, func) {
+            return s;
+        }
+        match arg_slice_mut(p, n, "array") {
+            Ok(v) => f(inst, v),
+            Err(e) => inst.fail(func, &e),
+        }
+    })
+}
+
+pub unsafe fn set_continuous_states<M: Model, const ID: u64>(
+    c: fmi2Component,
+    x: *const fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    with::<M, ID>(c, "fmi2SetContinuousStates", |inst| {
+        const F: &str = "fmi2SetContinuousStates";
+        if let Err(s) = inst.check(Func::SetContinuousStates, F) {
+            return s;
+        }
+        match arg_slice(x, nx, "x") {
+            Ok(v) => inst.set_continuous_states(v),
+            Err(e) => inst.fail(F, &e),
+        }
+    })
+}
+
+pub unsafe fn get_continuous_states<M: Model, const ID: u64>(
+    c: fmi2Component,
+    x: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    let f = "fmi2GetContinuousStates";
+    with_vector::<M, ID>(c, f, Func::GetContinuousStates, x, nx, |i, v| {
+        i.get_continuous_states(v)
+    })
+}
+
+pub unsafe fn get_derivatives<M: Model, const ID: u64>(
+    c: fmi2Component,
+    dx: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    let f = "fmi2GetDerivatives";
+    with_vector::<M, ID>(c, f, Func::GetDerivatives, dx, nx, |i, v| {
+        i.get_derivatives(v)
+    })
+}
+
+pub unsafe fn get_event_indicators<M: Model, const ID: u64>(
+    c: fmi2Component,
+    z: *mut fmi2Real,
+    ni: usize,
+) -> fmi2Status {
+    let f = "fmi2GetEventIndicators";
+    with_vector::<M, ID>(c, f, Func::GetEventIndicators, z, ni, |i, v| {
+        i.get_event_indicators(v)
+    })
+}
+
+pub unsafe fn get_nominals_of_continuous_states<M: Model, const ID: u64>(
+    c: fmi2Component,
+    x: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    let f = "fmi2GetNominalsOfContinuousStates";
+    with_vector::<M, ID>(c, f, Func::GetNominalsOfContinuousStates, x, nx, |i, v| {
+        i.get_nominals(v)
+    })
+}
+
 /// Export the FMI 2.0 co-simulation C API for a model type. Use once, in the FMU's cdylib crate:
 /// `fmi::export_fmu!(my_models::Thing, include_str!(concat!(env!("OUT_DIR"), "/guid.txt")));`
 #[macro_export]
@@ -1134,6 +1317,79 @@ macro_rules! export_fmu {
             v: *mut fmi2Boolean,
         ) -> fmi2Status {
             _fmi_abi::get_boolean_status::<$model, _FMI_ID>(c, k, v)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
+            _fmi_abi::enter_event_mode::<$model, _FMI_ID>(c)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2NewDiscreteStates(
+            c: fmi2Component,
+            info: *mut fmi2EventInfo,
+        ) -> fmi2Status {
+            _fmi_abi::new_discrete_states::<$model, _FMI_ID>(c, info)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
+            _fmi_abi::enter_continuous_time_mode::<$model, _FMI_ID>(c)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+            c: fmi2Component,
+            no_prior: fmi2Boolean,
+            enter_event_mode: *mut fmi2Boolean,
+            terminate: *mut fmi2Boolean,
+        ) -> fmi2Status {
+            _fmi_abi::completed_integrator_step::<$model, _FMI_ID>(
+                c,
+                no_prior,
+                enter_event_mode,
+                terminate,
+            )
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, t: fmi2Real) -> fmi2Status {
+            _fmi_abi::set_time::<$model, _FMI_ID>(c, t)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2SetContinuousStates(
+            c: fmi2Component,
+            x: *const fmi2Real,
+            nx: usize,
+        ) -> fmi2Status {
+            _fmi_abi::set_continuous_states::<$model, _FMI_ID>(c, x, nx)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2GetContinuousStates(
+            c: fmi2Component,
+            x: *mut fmi2Real,
+            nx: usize,
+        ) -> fmi2Status {
+            _fmi_abi::get_continuous_states::<$model, _FMI_ID>(c, x, nx)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2GetDerivatives(
+            c: fmi2Component,
+            dx: *mut fmi2Real,
+            nx: usize,
+        ) -> fmi2Status {
+            _fmi_abi::get_derivatives::<$model, _FMI_ID>(c, dx, nx)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2GetEventIndicators(
+            c: fmi2Component,
+            z: *mut fmi2Real,
+            ni: usize,
+        ) -> fmi2Status {
+            _fmi_abi::get_event_indicators::<$model, _FMI_ID>(c, z, ni)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+            c: fmi2Component,
+            x: *mut fmi2Real,
+            nx: usize,
+        ) -> fmi2Status {
+            _fmi_abi::get_nominals_of_continuous_states::<$model, _FMI_ID>(c, x, nx)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetStringStatus(

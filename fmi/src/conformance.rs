@@ -259,3 +259,156 @@ pub fn relation_refusals_name_two_parameters<M: Model>(outcomes: &[BoundOutcome]
         })
         .collect()
 }
+
+/// Model Exchange: the continuous states are the declared state variables. For each state
+/// vector of `points` (set on an initialized model), `get_continuous_states` returns it, every
+/// declared state variable reads its element after `evaluate`, and every derivative is finite.
+/// A model without states passes trivially.
+pub fn states_are_the_declared_variables<M: Model>(points: &[Vec<f64>]) -> Result<(), String> {
+    let vars = M::variables();
+    let states = crate::model::state_table(&vars);
+    if states.is_empty() {
+        return Ok(());
+    }
+    let mut m = M::default();
+    m.initialize(0.0, &mut crate::model::NoLog)
+        .map_err(|e| format!("initialize: {}", e.message()))?;
+    let real = |m: &M, i: usize| match vars[i].access {
+        Access::Real(g, _) => g(m),
+        _ => f64::NAN,
+    };
+    let mut x0 = vec![0.0; states.len()];
+    m.get_continuous_states(&mut x0);
+    let mut problems = Vec::new();
+    for x in std::iter::once(&x0).chain(points) {
+        if x.len() != states.len() {
+            return Err(format!(
+                "a point has {} states, the model {}",
+                x.len(),
+                states.len()
+            ));
+        }
+        m.set_continuous_states(x);
+        m.evaluate();
+        let mut back = vec![f64::NAN; x.len()];
+        m.get_continuous_states(&mut back);
+        if back != *x {
+            problems.push(format!(
+                "get_continuous_states gives {back:?} after setting {x:?}"
+            ));
+        }
+        for (k, &(s, d)) in states.iter().enumerate() {
+            if real(&m, s).to_bits() != x[k].to_bits() {
+                problems.push(format!(
+                    "{} reads {} but state {k} is {}",
+                    vars[s].name,
+                    real(&m, s),
+                    x[k]
+                ));
+            }
+            if !real(&m, d).is_finite() {
+                problems.push(format!("{} = {} at {x:?}", vars[d].name, real(&m, d)));
+            }
+        }
+    }
+    if problems.is_empty() {
+        Ok(())
+    } else {
+        Err(problems.join("\n"))
+    }
+}
+
+/// Model Exchange: the declared `depends(...)` lists of the derivatives and outputs are exact.
+/// At each state vector of `points` every state and every Real input is perturbed in turn (by
+/// 1e-6 of its value or nominal); an unknown that changes by more than 1e-10 relative although
+/// the known is not declared is a missing dependency, and a declared dependency that changes
+/// its unknown at none of the points is a superfluous one.
+/// `m` carries the parameters (a dependency may need a non-default parameter to show, e.g. a
+/// leakage conductance that defaults to zero); it is initialized here.
+pub fn dependencies_are_exact<M: Model>(mut m: M, points: &[Vec<f64>]) -> Result<(), String> {
+    let vars = M::variables();
+    let states = crate::model::state_table(&vars);
+    m.initialize(0.0, &mut crate::model::NoLog)
+        .map_err(|e| format!("initialize: {}", e.message()))?;
+    let get = |m: &M, i: usize| match vars[i].access {
+        Access::Real(g, _) => g(m),
+        _ => f64::NAN,
+    };
+    let unknowns: Vec<usize> = (0..vars.len())
+        .filter(|&i| {
+            matches!(vars[i].access, Access::Real(..))
+                && (vars[i].causality == Causality::Output || vars[i].derivative_of.is_some())
+        })
+        .collect();
+    let inputs: Vec<usize> = (0..vars.len())
+        .filter(|&i| {
+            vars[i].causality == Causality::Input && matches!(vars[i].access, Access::Real(..))
+        })
+        .collect();
+    // knowns: (variable index, perturbation)
+    let knowns: Vec<usize> = states
+        .iter()
+        .map(|&(s, _)| s)
+        .chain(inputs.iter().copied())
+        .collect();
+    let mut seen = vec![vec![false; knowns.len()]; unknowns.len()];
+    let mut problems = Vec::new();
+    for x in points {
+        m.set_continuous_states(x);
+        m.evaluate();
+        let base: Vec<f64> = unknowns.iter().map(|&u| get(&m, u)).collect();
+        for (kk, &k) in knowns.iter().enumerate() {
+            let mut p = m.clone();
+            let si = states.iter().position(|&(s, _)| s == k);
+            let v = match si {
+                Some(j) => x[j],
+                None => get(&m, k),
+            };
+            let dv = 1e-6 * v.abs().max(vars[k].nominal.unwrap_or(1.0));
+            match si {
+                Some(j) => {
+                    let mut y = x.clone();
+                    y[j] = v + dv;
+                    p.set_continuous_states(&y);
+                }
+                None => {
+                    if let Access::Real(_, set) = vars[k].access {
+                        set(&mut p, v + dv);
+                    }
+                }
+            }
+            p.evaluate();
+            for (ui, &u) in unknowns.iter().enumerate() {
+                // A relative perturbation of 1e-6 moves a genuine dependency by ~1e-6 times its
+                // elasticity; rounding (e.g. reciprocals shared through one division) by ~1e-16.
+                let d = (get(&p, u) - base[ui]).abs();
+                if d.is_nan() || d <= 1e-10 * base[ui].abs().max(get(&p, u).abs()) {
+                    continue;
+                }
+                seen[ui][kk] = true;
+                if !vars[u].depends_on.contains(&vars[k].name) {
+                    problems.push(format!(
+                        "{} changes with {} (at {x:?}), which it does not declare",
+                        vars[u].name, vars[k].name
+                    ));
+                }
+            }
+        }
+    }
+    for (ui, &u) in unknowns.iter().enumerate() {
+        for (kk, &k) in knowns.iter().enumerate() {
+            if vars[u].depends_on.contains(&vars[k].name) && !seen[ui][kk] {
+                problems.push(format!(
+                    "{} declares {} but changes with it at none of the points",
+                    vars[u].name, vars[k].name
+                ));
+            }
+        }
+    }
+    problems.dedup();
+    if problems.is_empty() {
+        Ok(())
+    } else {
+        Err(problems.join("\n"))
+    }
+}

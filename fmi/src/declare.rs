@@ -15,7 +15,8 @@
 //! `Default` through the getter, and the layer enforces the declared range on every set. Forms:
 //!
 //! ```text
-//! real NAME: ROLES, "unit" [/ "display unit"], [min E,] [max E,] [depends(IN, ...),] "description" => path;
+//! real NAME: ROLES, "unit" [/ "display unit"], [min E,] [max E,] [nominal E,] [depends(KNOWN, ...),] "description" => path;
+//! real der(STATE): local, "unit" [/ "display unit"], [nominal E,] [depends(KNOWN, ...),] "description" => path;
 //! integer NAME: ROLES, [min E,] [max E,] "description" => path;
 //! boolean NAME: ROLES, "description" => path;
 //! string NAME: ROLES, "description" => path;
@@ -24,6 +25,13 @@
 //!
 //! [`enumeration!`](crate::enumeration) declares a Rust enum together with its FMI enumeration
 //! type: item names, values (1, 2, ... in declaration order) and descriptions have one source.
+//!
+//! Model Exchange: `real der(x): local, ...` declares the variable `der(x)` as the derivative of
+//! the continuous state `x` (a Real variable declared elsewhere in the list). The states are
+//! the variables named by such lines, in the order of those lines; that is the order of the
+//! state vector of fmi2GetContinuousStates and of `<ModelStructure><Derivatives>`. The
+//! `depends(...)` list of a derivative or an output names inputs and states (the knowns of
+//! FMI 2.0 §2.2.8); `nominal E` gives the scale a solver uses for a state.
 
 /// An FMI enumeration type backed by a Rust enum (declare it with [`enumeration!`](crate::enumeration)).
 pub trait Enumeration: Copy + Sized + 'static {
@@ -128,8 +136,26 @@ macro_rules! __variables {
     (@[$($done:tt)*] $M:ty; ) => {
         vec![$($done)*]
     };
+    (@[$($done:tt)*] $M:ty; real der ( $state:ident ) : $($role:ident)+ , $unit:literal $(/ $disp:literal)? ,
+        $(nominal $nom:expr ,)? $(depends ( $($dep:ident),* ) ,)?
+        $desc:literal => $($path:ident).+ ; $($tail:tt)*) => {
+        $crate::__variables!(@[$($done)*
+            $crate::Var::<$M>::real(
+                concat!("der(", stringify!($state), ")"),
+                $desc,
+                |m: &$M| m.$($path).+,
+                |m: &mut $M, v: f64| m.$($path).+ = v,
+            )
+            $(.$role())+
+            .derivative_of(stringify!($state))
+            .unit($unit)
+            $(.display_unit($disp))?
+            $(.nominal(f64::from($nom)))?
+            $(.depends_on(&[$(stringify!($dep)),*]))?,
+        ] $M; $($tail)*)
+    };
     (@[$($done:tt)*] $M:ty; real $name:ident : $($role:ident)+ , $unit:literal $(/ $disp:literal)? ,
-        $(min $min:expr ,)? $(max $max:expr ,)? $(depends ( $($dep:ident),* ) ,)?
+        $(min $min:expr ,)? $(max $max:expr ,)? $(nominal $nom:expr ,)? $(depends ( $($dep:ident),* ) ,)?
         $desc:literal => $($path:ident).+ ; $($tail:tt)*) => {
         $crate::__variables!(@[$($done)*
             $crate::Var::<$M>::real(
@@ -143,6 +169,7 @@ macro_rules! __variables {
             $(.display_unit($disp))?
             $(.min(f64::from($min)))?
             $(.max(f64::from($max)))?
+            $(.nominal(f64::from($nom)))?
             $(.depends_on(&[$(stringify!($dep)),*]))?,
         ] $M; $($tail)*)
     };

@@ -106,13 +106,25 @@ fn check_var<M: Model>(v: &Var<M>, units: &[md::Unit], start: &M) -> Result<(), 
             }
         }
     }
-    if !v.depends_on.is_empty() && v.causality != Causality::Output {
-        return err("depends_on is only meaningful for outputs".into());
+    if !v.depends_on.is_empty() && v.causality != Causality::Output && v.derivative_of.is_none() {
+        return err("depends_on is only meaningful for outputs and state derivatives".into());
+    }
+    if let Some(n) = v.nominal {
+        if !(n.is_finite() && n > 0.0 && real) {
+            return err(format!("nominal {n} must be a finite positive Real"));
+        }
+    }
+    if v.derivative_of.is_some()
+        && !(real
+            && v.variability == Variability::Continuous
+            && matches!(v.causality, Causality::Local | Causality::Output))
+    {
+        return err("a state derivative must be a continuous Real local or output".into());
     }
     Ok(())
 }
 
-fn scalar<M: Model>(vr: u32, v: &Var<M>, start: &M) -> md::ScalarVariable {
+fn scalar<M: Model>(vr: u32, v: &Var<M>, start: &M, derivative: Option<u32>) -> md::ScalarVariable {
     let with_start = has_start(v);
     let kind = match &v.access {
         Access::Real(get, _) => md::VariableKind::Real(md::RealAttributes {
@@ -121,6 +133,8 @@ fn scalar<M: Model>(vr: u32, v: &Var<M>, start: &M) -> md::ScalarVariable {
             min: v.min,
             max: v.max,
             start: with_start.then(|| get(start)),
+            derivative,
+            nominal: v.nominal,
         }),
         Access::Integer(get, _) => md::VariableKind::Integer(md::IntegerAttributes {
             min: v.min.map(|x| x as i32),
@@ -190,6 +204,45 @@ pub fn model_description<M: Model>(guid: &str) -> Result<md::ModelDescription, D
             .position(|w| w.name == name)
             .map(|p| p as u32 + 1)
     };
+    // Continuous states (Model Exchange): each derivative names a distinct continuous Real
+    // variable that is not itself a derivative.
+    for (i, v) in vars.iter().enumerate() {
+        let Some(s) = v.derivative_of else { continue };
+        let Some(j) = index_of(s) else {
+            return Err(DeclarationError(format!(
+                "{}: derivative of unknown variable {s}",
+                v.name
+            )));
+        };
+        let st = &vars[j as usize - 1];
+        if !matches!(st.access, Access::Real(..))
+            || st.variability != Variability::Continuous
+            || st.derivative_of.is_some()
+            || matches!(
+                st.causality,
+                Causality::Input | Causality::Parameter | Causality::CalculatedParameter
+            )
+        {
+            return Err(DeclarationError(format!(
+                "{}: {s} cannot be a continuous state (it must be a continuous Real output or local, not a derivative)",
+                v.name
+            )));
+        }
+        if vars[..i].iter().any(|w| w.derivative_of == Some(s)) {
+            return Err(DeclarationError(format!(
+                "{}: {s} has two derivatives",
+                v.name
+            )));
+        }
+    }
+    let states = crate::model::state_table(&vars);
+    let is_state = |j: usize| states.iter().any(|&(s, _)| s == j);
+    let derivative_attr = |i: usize| {
+        states
+            .iter()
+            .find(|&&(_, d)| d == i)
+            .map(|&(s, _)| s as u32 + 1)
+    };
 
     let mut enum_types: Vec<&'static crate::model::EnumType> = Vec::new();
     for v in &vars {
@@ -206,6 +259,7 @@ pub fn model_description<M: Model>(guid: &str) -> Result<md::ModelDescription, D
         .collect();
 
     let mut outputs = Vec::new();
+    let mut derivatives = Vec::new();
     let mut initial_unknowns = Vec::new();
     let params: Vec<u32> = vars
         .iter()
@@ -223,33 +277,62 @@ pub fn model_description<M: Model>(guid: &str) -> Result<md::ModelDescription, D
                     v.name
                 )));
             };
-            if vars[j as usize - 1].causality != Causality::Input {
+            if vars[j as usize - 1].causality != Causality::Input && !is_state(j as usize - 1) {
                 return Err(DeclarationError(format!(
-                    "{}: depends on {d}, which is not an input",
+                    "{}: depends on {d}, which is neither an input nor a continuous state",
+                    v.name
+                )));
+            }
+            if deps.contains(&j) {
+                return Err(DeclarationError(format!(
+                    "{}: depends on {d} twice",
                     v.name
                 )));
             }
             deps.push(j);
         }
         deps.sort_unstable();
+        // At initialization the states are unknowns too: only inputs and parameters are known.
+        let input_deps: Vec<u32> = deps
+            .iter()
+            .copied()
+            .filter(|&j| vars[j as usize - 1].causality == Causality::Input)
+            .collect();
+        let initial_deps = || {
+            let mut d: Vec<u32> = input_deps
+                .iter()
+                .copied()
+                .chain(params.iter().copied())
+                .collect();
+            d.sort_unstable();
+            d.dedup();
+            d
+        };
         if v.causality == Causality::Output {
             outputs.push(md::Unknown {
                 index,
                 dependencies_kind: Some(vec!["dependent".to_string(); deps.len()]),
                 dependencies: Some(deps.clone()),
             });
-            if matches!(v.initial, Some(Initial::Approx | Initial::Calculated)) {
-                // During initialization an output may depend on its inputs and on every
-                // parameter (they fix the initial state).
-                let mut d: Vec<u32> = deps.iter().copied().chain(params.iter().copied()).collect();
-                d.sort_unstable();
-                d.dedup();
-                initial_unknowns.push(md::Unknown {
-                    index,
-                    dependencies: Some(d),
-                    dependencies_kind: None,
-                });
-            }
+        }
+        if v.derivative_of.is_some() {
+            derivatives.push(md::Unknown {
+                index,
+                dependencies_kind: Some(vec!["dependent".to_string(); deps.len()]),
+                dependencies: Some(deps.clone()),
+            });
+        }
+        let state_or_derivative = v.derivative_of.is_some() || is_state(i);
+        if (v.causality == Causality::Output || state_or_derivative)
+            && matches!(v.initial, Some(Initial::Approx | Initial::Calculated))
+        {
+            // During initialization an output, a state or a derivative may depend on its
+            // inputs and on every parameter (they fix the initial state).
+            initial_unknowns.push(md::Unknown {
+                index,
+                dependencies: Some(initial_deps()),
+                dependencies_kind: None,
+            });
         }
         if v.causality == Causality::CalculatedParameter {
             initial_unknowns.push(md::Unknown {
@@ -274,6 +357,16 @@ pub fn model_description<M: Model>(guid: &str) -> Result<md::ModelDescription, D
         )),
         variable_naming_convention: "flat".into(),
         number_of_event_indicators: 0,
+        model_exchange: (!states.is_empty()).then(|| md::ModelExchange {
+            model_identifier: info.model_identifier.into(),
+            needs_execution_tool: false,
+            completed_integrator_step_not_needed: true,
+            can_be_instantiated_only_once_per_process: false,
+            can_not_use_memory_management_functions: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            provides_directional_derivative: false,
+        }),
         co_simulation: md::CoSimulation {
             model_identifier: info.model_identifier.into(),
             needs_execution_tool: false,
@@ -328,11 +421,14 @@ pub fn model_description<M: Model>(guid: &str) -> Result<md::ModelDescription, D
             variables: vars
                 .iter()
                 .enumerate()
-                .map(|(i, v)| scalar(i as u32, v, &start))
+                .map(|(i, v)| scalar(i as u32, v, &start, derivative_attr(i)))
                 .collect(),
         },
         model_structure: md::ModelStructure {
             outputs: (!outputs.is_empty()).then_some(md::Unknowns { unknowns: outputs }),
+            derivatives: (!derivatives.is_empty()).then_some(md::Unknowns {
+                unknowns: derivatives,
+            }),
             initial_unknowns: (!initial_unknowns.is_empty()).then_some(md::Unknowns {
                 unknowns: initial_unknowns,
             }),

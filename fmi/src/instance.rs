@@ -5,7 +5,7 @@ use crate::logging::num;
 use crate::logging::{category_index, escape, CATEGORIES};
 use crate::model::{Access, LogLevel, Model, ModelError, Phase, Var};
 use crate::snapshot::{self, Core, Snapshot};
-use crate::state::{Func, MachineState};
+use crate::state::{Func, Interface, MachineState};
 use std::ffi::CString;
 
 /// `fmi2Status`.
@@ -78,9 +78,25 @@ impl Kind {
     }
 }
 
+/// What fmi2NewDiscreteStates reports (`fmi2EventInfo`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EventInfo {
+    pub new_discrete_states_needed: bool,
+    pub terminate_simulation: bool,
+    pub nominals_of_continuous_states_changed: bool,
+    pub values_of_continuous_states_changed: bool,
+    /// The next time event, if any.
+    pub next_event_time: Option<f64>,
+}
+
 /// One FMU instance.
 pub struct Instance<M: Model> {
     pub(crate) name: String,
+    interface: Interface,
+    /// Model Exchange: (state, derivative) value references, in state-vector order.
+    states: Vec<(usize, usize)>,
+    /// Model Exchange: time, inputs or states changed since the last `Model::evaluate`.
+    stale: bool,
     guid: &'static str,
     sink: Box<dyn Sink>,
     logging_on: bool,
@@ -119,16 +135,33 @@ impl crate::model::Log for HookLog<'_> {
 }
 
 impl<M: Model> Instance<M> {
-    /// A new instance in state `instantiated`. `guid` is the one compiled into the binary.
+    /// A new co-simulation instance in state `instantiated`. `guid` is the one compiled into
+    /// the binary.
     pub fn new(name: &str, guid: &'static str, logging_on: bool, sink: Box<dyn Sink>) -> Self {
+        Self::new_for(Interface::CoSimulation, name, guid, logging_on, sink)
+    }
+
+    /// A new instance of the given interface type. Model Exchange needs a model that declares
+    /// continuous states ([`Instance::supports`]).
+    pub fn new_for(
+        interface: Interface,
+        name: &str,
+        guid: &'static str,
+        logging_on: bool,
+        sink: Box<dyn Sink>,
+    ) -> Self {
+        let vars = M::variables();
         Instance {
             name: name.to_string(),
+            interface,
+            states: crate::model::state_table(&vars),
+            stale: true,
             guid,
             sink,
             logging_on,
             enabled: [true; CATEGORIES.len()],
             core: Core::new(),
-            vars: M::variables(),
+            vars,
             preview: None,
             dirty: true,
             strings: Vec::new(),
@@ -138,6 +171,22 @@ impl<M: Model> Instance<M> {
 
     pub fn guid(&self) -> &'static str {
         self.guid
+    }
+
+    /// Does model `M` offer this interface type? Co-simulation always; Model Exchange when it
+    /// declares continuous states.
+    pub fn supports(interface: Interface) -> bool {
+        interface == Interface::CoSimulation
+            || !crate::model::state_table(&M::variables()).is_empty()
+    }
+
+    pub fn interface(&self) -> Interface {
+        self.interface
+    }
+
+    /// Number of continuous states (Model Exchange).
+    pub fn number_of_states(&self) -> usize {
+        self.states.len()
     }
 
     pub fn state(&self) -> MachineState {
@@ -192,7 +241,7 @@ impl<M: Model> Instance<M> {
 
     /// Check the calling sequence: `Err(status)` (already logged) if `f` is not allowed now.
     pub fn check(&mut self, f: Func, name: &str) -> Result<(), Status> {
-        if f.allowed_in(self.core.state) {
+        if f.allowed(self.interface, self.core.state) {
             Ok(())
         } else {
             let state = self.core.state.name();
@@ -297,7 +346,11 @@ impl<M: Model> Instance<M> {
         };
         match self.core.model.initialize(t0, &mut log) {
             Ok(()) => {
-                self.core.state = MachineState::StepComplete;
+                self.core.state = match self.interface {
+                    Interface::CoSimulation => MachineState::StepComplete,
+                    Interface::ModelExchange => MachineState::EventMode,
+                };
+                self.stale = true;
                 self.core.initialized = true;
                 self.core.time = t0;
                 self.core.last_successful_time = t0;
@@ -326,6 +379,7 @@ impl<M: Model> Instance<M> {
         self.core = Core::new();
         self.preview = None;
         self.dirty = true;
+        self.stale = true;
         self.strings.clear();
         self.log(
             Status::Ok,
@@ -369,21 +423,7 @@ impl<M: Model> Instance<M> {
                 return s;
             }
         }
-        if self.core.state == MachineState::InitializationMode
-            && (self.dirty || self.preview.is_none())
-        {
-            let mut p = self.core.model.clone();
-            p.calculate();
-            let mut quiet = crate::model::NoLog;
-            // An invalid parameter is reported by fmi2ExitInitializationMode; until then Get
-            // shows the values as set, with calculated parameters updated.
-            if p.initialize(self.core.start_time, &mut quiet).is_err() {
-                p = self.core.model.clone();
-                p.calculate();
-            }
-            self.preview = Some(p);
-            self.dirty = false;
-        }
+        self.refresh();
         let m = match (&self.preview, self.core.state) {
             (Some(p), MachineState::InitializationMode) => p,
             _ => &self.core.model,
@@ -400,10 +440,62 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
+    /// Bring what Get reads up to date: in initialization mode the preview (a copy initialized
+    /// with the current values), in the Model Exchange modes the model evaluated at the current
+    /// time, inputs and states. Allocates only for the preview.
+    fn refresh(&mut self) {
+        if self.core.state == MachineState::InitializationMode
+            && (self.dirty || self.preview.is_none())
+        {
+            let mut p = self.core.model.clone();
+            p.calculate();
+            let mut quiet = crate::model::NoLog;
+            // An invalid parameter is reported by fmi2ExitInitializationMode; until then Get
+            // shows the values as set, with calculated parameters updated.
+            if p.initialize(self.core.start_time, &mut quiet).is_err() {
+                p = self.core.model.clone();
+                p.calculate();
+            } else if self.interface == Interface::ModelExchange {
+                p.evaluate();
+            }
+            self.preview = Some(p);
+            self.dirty = false;
+        }
+        if self.interface == Interface::ModelExchange
+            && self.stale
+            && self.core.initialized
+            && self.core.state != MachineState::InitializationMode
+        {
+            if self.dirty {
+                self.core.model.calculate();
+                self.dirty = false;
+            }
+            self.core.model.evaluate();
+            self.stale = false;
+        }
+    }
+
+    /// The model as Get sees it (after [`Instance::refresh`]).
+    fn view(&self) -> &M {
+        match (&self.preview, self.core.state) {
+            (Some(p), MachineState::InitializationMode) => p,
+            _ => &self.core.model,
+        }
+    }
+
     /// Get without allocation on the hot path: Real values into a slice.
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Status {
         const F: &str = "fmi2GetReal";
-        if self.core.state == MachineState::StepComplete {
+        if matches!(
+            self.core.state,
+            MachineState::EventMode | MachineState::ContinuousTimeMode
+        ) {
+            self.refresh();
+        }
+        if matches!(
+            self.core.state,
+            MachineState::StepComplete | MachineState::EventMode | MachineState::ContinuousTimeMode
+        ) {
             // Fast path (every communication step): no preview, no allocation.
             for (k, &vr) in vrs.iter().enumerate() {
                 match self.vars.get(vr as usize).map(|v| &v.access) {
@@ -429,6 +521,7 @@ impl<M: Model> Instance<M> {
         match self.core.state {
             MachineState::Instantiated => Phase::Instantiated,
             MachineState::InitializationMode => Phase::Initialization,
+            MachineState::ContinuousTimeMode => Phase::ContinuousTime,
             _ => Phase::Step,
         }
     }
@@ -498,19 +591,26 @@ impl<M: Model> Instance<M> {
         }
         if !vrs.is_empty() {
             self.dirty = true;
+            self.stale = true;
         }
         Status::Ok
     }
 
     /// Set Real values; the hot path of every communication step.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
-        if self.core.state == MachineState::StepComplete {
-            // Fast path: inputs only, checked one by one before any change.
+        if matches!(
+            self.core.state,
+            MachineState::StepComplete | MachineState::EventMode | MachineState::ContinuousTimeMode
+        ) {
+            // Fast path: inputs only (in continuous-time mode continuous ones), checked one by
+            // one before any change.
+            let ctm = self.core.state == MachineState::ContinuousTimeMode;
             let ok = vrs.iter().zip(values).all(|(&vr, x)| {
                 x.is_finite()
                     && self.vars.get(vr as usize).is_some_and(|v| {
                         v.causality == crate::model::Causality::Input
                             && matches!(v.access, Access::Real(..))
+                            && (!ctm || v.variability == crate::model::Variability::Continuous)
                             && v.in_range(*x)
                     })
             });
@@ -519,6 +619,9 @@ impl<M: Model> Instance<M> {
                     if let Access::Real(_, s) = &self.vars[vr as usize].access {
                         s(&mut self.core.model, x);
                     }
+                }
+                if !vrs.is_empty() {
+                    self.stale = true;
                 }
                 return Status::Ok;
             }
@@ -608,10 +711,33 @@ impl<M: Model> Instance<M> {
         if !s.belongs_to(self.guid) {
             return self.fail(F, "the FMU state was not created by this model");
         }
+        if let Err(e) = self.state_fits(s.core.state) {
+            return self.fail(F, &e);
+        }
         self.core = s.core.clone();
         self.preview = None;
         self.dirty = true;
+        self.stale = true;
         Status::Ok
+    }
+
+    /// Can an instance of this interface type be in `state`? (An FMU state taken by a
+    /// co-simulation instance in stepComplete cannot be restored into a Model Exchange one.)
+    fn state_fits(&self, state: MachineState) -> Result<(), String> {
+        use MachineState::*;
+        let fits = match self.interface {
+            Interface::CoSimulation => !matches!(state, EventMode | ContinuousTimeMode),
+            Interface::ModelExchange => !matches!(state, StepComplete | StepFailed | StepCanceled),
+        };
+        if fits {
+            Ok(())
+        } else {
+            Err(format!(
+                "the FMU state is in state {}, which a {} instance does not have",
+                state.name(),
+                self.interface.name()
+            ))
+        }
     }
 
     /// fmi2SerializeFMUstate of a snapshot.
@@ -640,6 +766,156 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    // ---- Model Exchange (FMI 2.0 §3.2)
+
+    /// Check an array length against the number of states (or event indicators).
+    fn check_len(&mut self, func: &str, what: &str, n: usize, want: usize) -> Result<(), Status> {
+        if n == want {
+            Ok(())
+        } else {
+            Err(self.fail(func, &format!("{what} = {n}, but the model has {want}")))
+        }
+    }
+
+    /// fmi2SetTime.
+    pub fn set_time(&mut self, t: f64) -> Status {
+        const F: &str = "fmi2SetTime";
+        if let Err(s) = self.check(Func::SetTime, F) {
+            return s;
+        }
+        if !t.is_finite() {
+            return self.fail(F, &format!("time {t} is not finite"));
+        }
+        self.core.time = t;
+        self.core.last_successful_time = t;
+        self.core.model.set_time(t);
+        self.stale = true;
+        Status::Ok
+    }
+
+    /// fmi2SetContinuousStates: every value must be finite; on a problem nothing is changed.
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Status {
+        const F: &str = "fmi2SetContinuousStates";
+        if let Err(s) = self.check(Func::SetContinuousStates, F) {
+            return s;
+        }
+        if let Err(s) = self.check_len(F, "nx", x.len(), self.states.len()) {
+            return s;
+        }
+        if let Some(k) = x.iter().position(|v| !v.is_finite()) {
+            let name = self.vars[self.states[k].0].name;
+            let msg = format!(
+                "state {k} ({name}) = {} is not finite; nothing was set",
+                x[k]
+            );
+            return self.fail(F, &msg);
+        }
+        self.core.model.set_continuous_states(x);
+        self.stale = true;
+        Status::Ok
+    }
+
+    /// fmi2GetContinuousStates (in initialization mode: the initial states).
+    pub fn get_continuous_states(&mut self, x: &mut [f64]) -> Status {
+        const F: &str = "fmi2GetContinuousStates";
+        if let Err(s) = self.check(Func::GetContinuousStates, F) {
+            return s;
+        }
+        if let Err(s) = self.check_len(F, "nx", x.len(), self.states.len()) {
+            return s;
+        }
+        self.refresh();
+        self.view().get_continuous_states(x);
+        Status::Ok
+    }
+
+    /// fmi2GetDerivatives: the declared derivative variables, evaluated at the current time,
+    /// inputs and states. A non-finite derivative answers fmi2Discard (FMI 2.0 §2.1.3: the
+    /// integrator should retry with a smaller step).
+    pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Status {
+        const F: &str = "fmi2GetDerivatives";
+        if let Err(s) = self.check(Func::GetDerivatives, F) {
+            return s;
+        }
+        if let Err(s) = self.check_len(F, "nx", dx.len(), self.states.len()) {
+            return s;
+        }
+        self.refresh();
+        let m = self.view();
+        for (k, &(_, d)) in self.states.iter().enumerate() {
+            if let Access::Real(get, _) = &self.vars[d].access {
+                dx[k] = get(m);
+            }
+        }
+        if let Some(k) = dx.iter().position(|v| !v.is_finite()) {
+            let name = self.vars[self.states[k].1].name;
+            let msg = format!(
+                "{name} = {} at t = {} s: the model is not defined at this state",
+                dx[k],
+                num(self.core.time)
+            );
+            return self.discard(F, &msg);
+        }
+        Status::Ok
+    }
+
+    /// fmi2GetEventIndicators: the model has none (numberOfEventIndicators = 0).
+    pub fn get_event_indicators(&mut self, z: &mut [f64]) -> Status {
+        const F: &str = "fmi2GetEventIndicators";
+        if let Err(s) = self.check(Func::GetEventIndicators, F) {
+            return s;
+        }
+        if let Err(s) = self.check_len(F, "ni", z.len(), 0) {
+            return s;
+        }
+        Status::Ok
+    }
+
+    /// fmi2GetNominalsOfContinuousStates: the declared `nominal` of each state (1 if none).
+    pub fn get_nominals(&mut self, x: &mut [f64]) -> Status {
+        const F: &str = "fmi2GetNominalsOfContinuousStates";
+        if let Err(s) = self.check(Func::GetNominalsOfContinuousStates, F) {
+            return s;
+        }
+        if let Err(s) = self.check_len(F, "nx", x.len(), self.states.len()) {
+            return s;
+        }
+        for (k, &(st, _)) in self.states.iter().enumerate() {
+            x[k] = self.vars[st].nominal.unwrap_or(1.0);
+        }
+        Status::Ok
+    }
+
+    /// fmi2EnterEventMode.
+    pub fn enter_event_mode(&mut self) -> Status {
+        if let Err(s) = self.check(Func::EnterEventMode, "fmi2EnterEventMode") {
+            return s;
+        }
+        self.core.state = MachineState::EventMode;
+        Status::Ok
+    }
+
+    /// fmi2NewDiscreteStates: the model has no discrete states and no time events.
+    pub fn new_discrete_states(&mut self) -> Result<EventInfo, Status> {
+        self.check(Func::NewDiscreteStates, "fmi2NewDiscreteStates")?;
+        Ok(EventInfo::default())
+    }
+
+    /// fmi2EnterContinuousTimeMode.
+    pub fn enter_continuous_time_mode(&mut self) -> Status {
+        if let Err(s) = self.check(Func::EnterContinuousTimeMode, "fmi2EnterContinuousTimeMode") {
+            return s;
+        }
+        self.core.state = MachineState::ContinuousTimeMode;
+        Status::Ok
+    }
+
+    /// fmi2CompletedIntegratorStep: `(enterEventMode, terminateSimulation)`, never requested.
+    pub fn completed_integrator_step(&mut self) -> Result<(bool, bool), Status> {
+        self.check(Func::CompletedIntegratorStep, "fmi2CompletedIntegratorStep")?;
+        Ok((false, false))
+    }
+
     /// A decoded state is used only if it is one this FMU could have reached: finite times, every
     /// declared variable finite and within its declared range, and the model's own checks.
     fn check_restored(&self, core: &mut Core<M>) -> Result<(), String> {
@@ -660,6 +936,8 @@ impl<M: Model> Instance<M> {
                 ));
             }
         }
+        self.state_fits(core.state)
+            .map_err(|e| format!("serialized FMU state: {e}"))?;
         let initialized = !matches!(
             core.state,
             MachineState::Instantiated | MachineState::InitializationMode

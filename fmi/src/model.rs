@@ -111,6 +111,29 @@ pub trait Model: Default + Clone + Serialize + DeserializeOwned + Send + 'static
         let _ = initialized;
         Ok(())
     }
+
+    // ---- Model Exchange (optional). A model offers it by declaring the derivatives of its
+    // continuous states (`real der(x): ...` in `fmi::variables!`); the state vector is the
+    // declared states in the order of their derivative declarations. A model that declares no
+    // derivative is co-simulation only, and these hooks are never called.
+
+    /// Copy the continuous states into `x` (its length is the number of states).
+    fn get_continuous_states(&self, x: &mut [f64]) {
+        let _ = x;
+    }
+    /// Overwrite the continuous states (the layer has checked the length and that every value
+    /// is finite). Outputs and derivatives are brought up to date by [`Model::evaluate`].
+    fn set_continuous_states(&mut self, x: &[f64]) {
+        let _ = x;
+    }
+    /// The independent variable moved to `t` (fmi2SetTime).
+    fn set_time(&mut self, t: f64) {
+        let _ = t;
+    }
+    /// Recompute every output and every derivative variable from time, inputs and continuous
+    /// states. The layer calls it, before a Get or fmi2GetDerivatives, whenever one of them
+    /// changed since the last call. Must not allocate.
+    fn evaluate(&mut self) {}
 }
 
 /// An enumeration type: its XML name and its items `(name, description)`; item k has value k+1.
@@ -157,8 +180,13 @@ pub struct Var<M> {
     pub display_unit: Option<&'static str>,
     pub min: Option<f64>,
     pub max: Option<f64>,
-    /// Names of the inputs an output depends on (empty: none).
+    /// Names of the inputs (and, for Model Exchange, the continuous states) an output or a
+    /// state derivative depends on (empty: none).
     pub depends_on: &'static [&'static str],
+    /// For a state derivative: the name of the continuous state it is the derivative of.
+    pub derivative_of: Option<&'static str>,
+    /// Nominal value (magnitude) of a Real variable; the solver scales a state by it.
+    pub nominal: Option<f64>,
     pub access: Access<M>,
 }
 
@@ -184,6 +212,8 @@ impl<M> Var<M> {
             min: None,
             max: None,
             depends_on: &[],
+            derivative_of: None,
+            nominal: None,
             access,
         }
     }
@@ -276,6 +306,22 @@ impl<M> Var<M> {
         self.initial = Some(Initial::Calculated);
         self
     }
+    /// Local variable computed by the model (initial = calculated), e.g. a state derivative.
+    pub fn local(mut self) -> Self {
+        self.causality = Causality::Local;
+        self.initial = Some(Initial::Calculated);
+        self
+    }
+    /// Declare this variable the derivative of the continuous state `state` (Model Exchange).
+    pub fn derivative_of(mut self, state: &'static str) -> Self {
+        self.derivative_of = Some(state);
+        self
+    }
+    /// Nominal value (FMI `nominal`): the scale of the variable, > 0.
+    pub fn nominal(mut self, nominal: f64) -> Self {
+        self.nominal = Some(nominal);
+        self
+    }
     /// Make a Real variable discrete (changes only at communication points).
     pub fn discrete(mut self) -> Self {
         self.variability = Variability::Discrete;
@@ -324,7 +370,8 @@ impl<M> Var<M> {
             _ => None,
         }
     }
-    /// The inputs (by name) this output depends on directly.
+    /// The inputs (by name) this output depends on directly; for Model Exchange also the
+    /// continuous states an output or a state derivative depends on.
     pub fn depends_on(mut self, inputs: &'static [&'static str]) -> Self {
         self.depends_on = inputs;
         self
@@ -345,6 +392,10 @@ impl<M> Var<M> {
                     || (self.causality == Causality::Parameter
                         && self.variability == Variability::Tunable)
             }
+            // FMI 2.0 §3.2.3: in continuous-time mode only continuous inputs.
+            Phase::ContinuousTime => {
+                self.causality == Causality::Input && self.variability == Variability::Continuous
+            }
         }
     }
 
@@ -360,10 +411,27 @@ impl<M> Var<M> {
     }
 }
 
+/// The continuous states of a model: `(state, derivative)` as positions in `vars` (= value
+/// references), in the order of the derivative declarations. Empty for a co-simulation-only
+/// model. A derivative naming an unknown variable is skipped here; [`crate::describe`] refuses
+/// such a declaration at build time.
+pub fn state_table<M>(vars: &[Var<M>]) -> Vec<(usize, usize)> {
+    vars.iter()
+        .enumerate()
+        .filter_map(|(d, v)| {
+            let s = v.derivative_of?;
+            vars.iter().position(|w| w.name == s).map(|i| (i, d))
+        })
+        .collect()
+}
+
 /// The phases in which Set is allowed, for [`Var::settable_in`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Phase {
     Instantiated,
     Initialization,
+    /// Co-simulation step mode, and Model Exchange event mode.
     Step,
+    /// Model Exchange continuous-time mode.
+    ContinuousTime,
 }

@@ -1,8 +1,26 @@
-//! The calling-sequence state machine of FMI 2.0 co-simulation (spec §4.2.4), as one table.
+//! The calling-sequence state machines of FMI 2.0, one table per interface type: co-simulation
+//! (spec §4.2.4) and Model Exchange (spec §3.2.3).
 
 use serde::{Deserialize, Serialize};
 
-/// States of a co-simulation slave. `StepInProgress` never occurs: fmi2DoStep is synchronous.
+/// The interface type an instance was created for (`fmuType` of fmi2Instantiate).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Interface {
+    ModelExchange,
+    CoSimulation,
+}
+
+impl Interface {
+    pub fn name(self) -> &'static str {
+        match self {
+            Interface::ModelExchange => "Model Exchange",
+            Interface::CoSimulation => "Co-Simulation",
+        }
+    }
+}
+
+/// States of an instance: those of a co-simulation slave (`StepInProgress` never occurs:
+/// fmi2DoStep is synchronous) and the two modes of Model Exchange after initialization.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum MachineState {
     Instantiated,
@@ -13,6 +31,10 @@ pub enum MachineState {
     Terminated,
     Error,
     Fatal,
+    /// Model Exchange: event mode (also right after fmi2ExitInitializationMode).
+    EventMode,
+    /// Model Exchange: continuous-time mode.
+    ContinuousTimeMode,
 }
 
 impl MachineState {
@@ -31,6 +53,8 @@ impl MachineState {
             MachineState::Terminated => "terminated",
             MachineState::Error => "error",
             MachineState::Fatal => "fatal",
+            MachineState::EventMode => "eventMode",
+            MachineState::ContinuousTimeMode => "continuousTimeMode",
         }
     }
 }
@@ -58,6 +82,17 @@ pub enum Func {
     DoStep,
     CancelStep,
     GetStatus,
+    // Model Exchange only
+    SetTime,
+    SetContinuousStates,
+    GetContinuousStates,
+    GetDerivatives,
+    GetEventIndicators,
+    GetNominalsOfContinuousStates,
+    EnterEventMode,
+    NewDiscreteStates,
+    EnterContinuousTimeMode,
+    CompletedIntegratorStep,
 }
 
 const INS: u16 = 1 << MachineState::Instantiated as u16;
@@ -67,6 +102,8 @@ const SF: u16 = 1 << MachineState::StepFailed as u16;
 const SCA: u16 = 1 << MachineState::StepCanceled as u16;
 const TER: u16 = 1 << MachineState::Terminated as u16;
 const ERR: u16 = 1 << MachineState::Error as u16;
+const EM: u16 = 1 << MachineState::EventMode as u16;
+const CTM: u16 = 1 << MachineState::ContinuousTimeMode as u16;
 
 impl Func {
     /// The states in which the function may be called (the table of spec §4.2.4; the same masks
@@ -92,12 +129,64 @@ impl Func {
             DoStep => SC,
             CancelStep => 0, // only in stepInProgress, which never occurs
             GetStatus => SC | SF | TER,
+            SetTime
+            | SetContinuousStates
+            | GetContinuousStates
+            | GetDerivatives
+            | GetEventIndicators
+            | GetNominalsOfContinuousStates
+            | EnterEventMode
+            | NewDiscreteStates
+            | EnterContinuousTimeMode
+            | CompletedIntegratorStep => 0,
         }
     }
 
-    /// Is the function allowed in `state`?
+    /// The states in which the function may be called on a Model Exchange instance (the table
+    /// of spec §3.2.3; the same masks as the Reference FMUs). As for co-simulation, the Get
+    /// functions stay allowed in `error` for diagnosis.
+    fn mask_me(self) -> u16 {
+        use Func::*;
+        const ANY: u16 = INS | INI | EM | CTM | TER | ERR;
+        match self {
+            SetDebugLogging | Reset => ANY,
+            SetupExperiment | EnterInitializationMode => INS,
+            ExitInitializationMode => INI,
+            Terminate => EM | CTM,
+            Get => INI | EM | CTM | TER | ERR,
+            Set => INS | INI | EM | CTM,
+            GetFmuState | SetFmuState | FreeFmuState => ANY,
+            SerializedFmuStateSize | SerializeFmuState | DeSerializeFmuState => ANY,
+            GetDirectionalDerivative => INI | EM | CTM | TER | ERR,
+            // co-simulation only
+            SetRealInputDerivatives
+            | GetRealOutputDerivatives
+            | DoStep
+            | CancelStep
+            | GetStatus => 0,
+            SetTime => EM | CTM,
+            SetContinuousStates => CTM,
+            GetContinuousStates | GetEventIndicators => INI | EM | CTM | TER | ERR,
+            GetDerivatives => INI | EM | CTM | TER | ERR,
+            GetNominalsOfContinuousStates => INS | EM | CTM | TER | ERR,
+            EnterEventMode => EM | CTM,
+            NewDiscreteStates | EnterContinuousTimeMode => EM,
+            CompletedIntegratorStep => CTM,
+        }
+    }
+
+    /// Is the function allowed in `state` of a co-simulation instance?
     pub fn allowed_in(self, state: MachineState) -> bool {
         self.mask() & state.bit() != 0
+    }
+
+    /// Is the function allowed in `state` of an instance of the given interface type?
+    pub fn allowed(self, interface: Interface, state: MachineState) -> bool {
+        let mask = match interface {
+            Interface::CoSimulation => self.mask(),
+            Interface::ModelExchange => self.mask_me(),
+        };
+        mask & state.bit() != 0
     }
 }
 
@@ -133,5 +222,63 @@ mod tests {
             assert!(!Func::CancelStep.allowed_in(s));
             assert!(!Func::DoStep.allowed_in(s) || s == StepComplete);
         }
+    }
+
+    const ALL: [MachineState; 10] = [
+        Instantiated,
+        InitializationMode,
+        StepComplete,
+        StepFailed,
+        StepCanceled,
+        Terminated,
+        Error,
+        Fatal,
+        EventMode,
+        ContinuousTimeMode,
+    ];
+
+    #[test]
+    fn the_two_tables_keep_to_their_own_states() {
+        use Interface::*;
+        for s in ALL {
+            for f in [
+                Func::SetTime,
+                Func::SetContinuousStates,
+                Func::GetDerivatives,
+            ] {
+                assert!(!f.allowed(CoSimulation, s), "{f:?} in CS {s:?}");
+            }
+            for f in [Func::DoStep, Func::GetStatus, Func::CancelStep] {
+                assert!(!f.allowed(ModelExchange, s), "{f:?} in ME {s:?}");
+            }
+            // nothing but the co-simulation states in the co-simulation table, and vice versa
+            if matches!(s, EventMode | ContinuousTimeMode) {
+                assert!(!Func::Get.allowed(CoSimulation, s));
+            }
+            if matches!(s, StepComplete | StepFailed | StepCanceled) {
+                assert!(!Func::Get.allowed(ModelExchange, s));
+            }
+            assert!(!Func::Reset.allowed(ModelExchange, s) || s != Fatal);
+        }
+    }
+
+    #[test]
+    fn model_exchange_table_matches_the_spec_for_the_main_path() {
+        let me = |f: Func, s| f.allowed(Interface::ModelExchange, s);
+        assert!(me(Func::ExitInitializationMode, InitializationMode));
+        assert!(me(Func::NewDiscreteStates, EventMode));
+        assert!(!me(Func::NewDiscreteStates, ContinuousTimeMode));
+        assert!(me(Func::EnterContinuousTimeMode, EventMode));
+        assert!(me(Func::SetContinuousStates, ContinuousTimeMode));
+        assert!(!me(Func::SetContinuousStates, EventMode));
+        assert!(me(Func::SetTime, EventMode) && me(Func::SetTime, ContinuousTimeMode));
+        assert!(!me(Func::SetTime, Instantiated));
+        assert!(me(Func::CompletedIntegratorStep, ContinuousTimeMode));
+        assert!(!me(Func::CompletedIntegratorStep, EventMode));
+        assert!(me(Func::EnterEventMode, ContinuousTimeMode));
+        assert!(me(Func::GetNominalsOfContinuousStates, Instantiated));
+        assert!(!me(Func::GetDerivatives, Instantiated));
+        assert!(me(Func::Terminate, ContinuousTimeMode) && !me(Func::Terminate, Instantiated));
+        assert!(me(Func::Get, Error) && !me(Func::Set, Terminated));
     }
 }

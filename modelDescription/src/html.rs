@@ -100,11 +100,16 @@ pub fn to_html(md: &ModelDescription, platforms: &[&str]) -> String {
         let _ = writeln!(h, "<tr><th>{k}</th><td>{v}</td></tr>");
     };
     row("FMI version", esc(&md.fmi_version));
+    let me = match &md.model_exchange {
+        Some(me) => format!(
+            "Model Exchange (model identifier <code>{}</code>, the same binary)",
+            esc(&me.model_identifier)
+        ),
+        None => "Model Exchange is not provided".to_string(),
+    };
     row(
         "interfaces",
-        "Co-Simulation (model identifier <code>".to_string()
-            + &id
-            + "</code>); Model Exchange is not provided",
+        "Co-Simulation (model identifier <code>".to_string() + &id + "</code>); " + &me,
     );
     let plats: Vec<String> = platforms
         .iter()

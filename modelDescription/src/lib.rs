@@ -2,7 +2,7 @@
 //! serde support.
 //!
 //! The structs mirror the FMI 2.0 schema (`fmiModelDescription.xsd`) in its element order:
-//! CoSimulation, UnitDefinitions, TypeDefinitions, LogCategories, DefaultExperiment,
+//! ModelExchange (optional), CoSimulation, UnitDefinitions, TypeDefinitions, LogCategories, DefaultExperiment,
 //! ModelVariables, ModelStructure. [`write`] gives deterministic bytes (no time stamp, shortest
 //! round-trip number formatting); [`read`] parses the same types back, so tests can round-trip.
 
@@ -82,6 +82,13 @@ pub struct ModelDescription {
     pub variable_naming_convention: String,
     #[serde(rename = "@numberOfEventIndicators", default)]
     pub number_of_event_indicators: u32,
+    /// `<ModelExchange>`, present when the binary also offers the Model Exchange interface.
+    #[serde(
+        rename = "ModelExchange",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub model_exchange: Option<ModelExchange>,
     #[serde(rename = "CoSimulation")]
     pub co_simulation: CoSimulation,
     #[serde(
@@ -116,6 +123,27 @@ pub struct ModelDescription {
 
 fn flat() -> String {
     "flat".to_string()
+}
+
+/// `<ModelExchange>` with its capability flags (all written explicitly).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelExchange {
+    #[serde(rename = "@modelIdentifier")]
+    pub model_identifier: String,
+    #[serde(rename = "@needsExecutionTool", default)]
+    pub needs_execution_tool: bool,
+    #[serde(rename = "@completedIntegratorStepNotNeeded", default)]
+    pub completed_integrator_step_not_needed: bool,
+    #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess", default)]
+    pub can_be_instantiated_only_once_per_process: bool,
+    #[serde(rename = "@canNotUseMemoryManagementFunctions", default)]
+    pub can_not_use_memory_management_functions: bool,
+    #[serde(rename = "@canGetAndSetFMUstate", default)]
+    pub can_get_and_set_fmu_state: bool,
+    #[serde(rename = "@canSerializeFMUstate", default)]
+    pub can_serialize_fmu_state: bool,
+    #[serde(rename = "@providesDirectionalDerivative", default)]
+    pub provides_directional_derivative: bool,
 }
 
 /// `<CoSimulation>` with its capability flags (all written explicitly).
@@ -324,6 +352,15 @@ pub struct RealAttributes {
     pub max: Option<f64>,
     #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
     pub start: Option<f64>,
+    /// 1-based index in ModelVariables of the state this variable is the derivative of.
+    #[serde(
+        rename = "@derivative",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub derivative: Option<u32>,
+    #[serde(rename = "@nominal", default, skip_serializing_if = "Option::is_none")]
+    pub nominal: Option<f64>,
 }
 
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -365,6 +402,13 @@ pub struct EnumerationAttributes {
 pub struct ModelStructure {
     #[serde(rename = "Outputs", default, skip_serializing_if = "Option::is_none")]
     pub outputs: Option<Unknowns>,
+    /// The state derivatives, in the order of the state vector.
+    #[serde(
+        rename = "Derivatives",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub derivatives: Option<Unknowns>,
     #[serde(
         rename = "InitialUnknowns",
         default,

@@ -38,7 +38,12 @@ pub fn read(xml: &str) -> Result<ModelDescription, XmlError> {
 fn check_numbers(md: &ModelDescription) -> Result<(), XmlError> {
     for v in &md.model_variables.variables {
         if let crate::VariableKind::Real(r) = &v.kind {
-            for (what, x) in [("min", r.min), ("max", r.max), ("start", r.start)] {
+            for (what, x) in [
+                ("min", r.min),
+                ("max", r.max),
+                ("start", r.start),
+                ("nominal", r.nominal),
+            ] {
                 if let Some(x) = x {
                     if !x.is_finite() {
                         return Err(XmlError(format!("{} of {} is {x}", what, v.name)));

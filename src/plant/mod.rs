@@ -14,6 +14,14 @@
 //!   (ZOH). After every substep the pressures are
 //!   clamped to >= p_min and the CBV openings to [0, 1].
 //! * Initial state: exact static equilibrium at x0 (§4.10), see [`equilibrium`].
+//! * Model Exchange: the same 9 states (declared as the outputs `x`, `omega`, `p_A1`, `p_B1`,
+//!   `p_A`, `p_B`, `u_cbv_a`, `u_cbv_b`, `u_s`, with derivatives `der(x)`, ...) and the same
+//!   right-hand side. The post-step clamps of CS have no place in a continuous model; the
+//!   right-hand side already keeps the states in range on its own (see [`rhs`] §4.7-4.8): the
+//!   flows and forces see max(p, p_min) and clamp(u_a, 0, 1), a pressure at or below p_min
+//!   cannot fall further (ṗ = 0 there when ṗ < 0), and u̇_a = (u_a* − u_a)/τ_cb with
+//!   u_a* in [0, 1] makes [0, 1] invariant. A variable-step solver can overshoot a bound only by
+//!   its local error, and that overshoot has no effect on any flow or force.
 
 pub mod compensator;
 pub mod integrator;
@@ -85,6 +93,37 @@ impl Outputs {
     }
 }
 
+/// The state derivatives at the current state and inputs (Model Exchange's `der(...)`
+/// variables; in CS they are those at the end of the last step).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Derivatives {
+    pub x: f64,
+    pub omega: f64,
+    pub p_a1: f64,
+    pub p_b1: f64,
+    pub p_a2: f64,
+    pub p_b2: f64,
+    pub u_a: f64,
+    pub u_b: f64,
+    pub u_s: f64,
+}
+
+impl Derivatives {
+    fn from_state(dy: &State) -> Self {
+        Derivatives {
+            x: dy[rhs::X],
+            omega: dy[rhs::OMEGA],
+            p_a1: dy[rhs::PA1],
+            p_b1: dy[rhs::PB1],
+            p_a2: dy[rhs::PA2],
+            p_b2: dy[rhs::PB2],
+            u_a: dy[rhs::UA],
+            u_b: dy[rhs::UB],
+            u_s: dy[rhs::US],
+        }
+    }
+}
+
 /// The raw inputs as set by the master (sanitised when used).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RawInputs {
@@ -138,6 +177,8 @@ pub struct KnuckleCylinder {
     y: State,
     /// Outputs at the current time.
     pub out: Outputs,
+    /// State derivatives at the current time.
+    pub der: Derivatives,
     /// Warm start of the compensator solve (part of the state only for exact reproducibility).
     pc_hint: rhs::PcHint,
     t: f64,
@@ -154,6 +195,7 @@ impl Default for KnuckleCylinder {
             c: Consts::new(&p),
             y: [0.0; rhs::NY],
             out: Outputs::default(),
+            der: Derivatives::default(),
             pc_hint: rhs::PcHint::NONE,
             t: 0.0,
             initialized: false,
@@ -236,6 +278,7 @@ impl KnuckleCylinder {
             h: e.h,
             m_g: e.m_g,
         };
+        self.der = Derivatives::from_state(&e.dy);
     }
 
     /// Advance by `h` without the FMI bookkeeping (n equal integrator substeps, inputs held).
@@ -358,6 +401,22 @@ impl Model for KnuckleCylinder {
         Ok(())
     }
 
+    fn get_continuous_states(&self, x: &mut [f64]) {
+        x.copy_from_slice(&self.y);
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) {
+        self.y.copy_from_slice(x);
+    }
+
+    fn set_time(&mut self, t: f64) {
+        self.t = t;
+    }
+
+    fn evaluate(&mut self) {
+        self.update_outputs();
+    }
+
     fn do_step(&mut self, _t: f64, h: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
         if !self.initialized {
             return Err(ModelError::Error(
@@ -388,6 +447,9 @@ fn knuckle_units() -> Units {
         "Pa",
         "rad",
         "rad/s",
+        "rad/s2",
+        "Pa/s",
+        "1/s",
         "m3/(s.Pa0.5)",
         "m3/(s.Pa)",
     ])
@@ -403,28 +465,28 @@ fn plant_variables() -> Vec<Var<KnuckleCylinder>> {
         // ---- inputs
         real u: input, "1", "Spool command (after the controller's deadband compensation), saturated to [-1, 1] inside" => inp.u;
         real p_s: input, "Pa" / "bar", "Supply pressure (gauge)" => inp.p_s;
-        real F_ext: input, "N" / "kN", "External force on the rod, positive in extension direction" => inp.f_ext;
-        real M_ext: input, "N.m" / "kN.m", "External moment at the knuckle joint, positive counter-clockwise (increasing beta)" => inp.m_ext;
+        real F_ext: input, "N" / "kN", nominal 1e4, "External force on the rod, positive in extension direction" => inp.f_ext;
+        real M_ext: input, "N.m" / "kN.m", nominal 1e4, "External moment at the knuckle joint, positive counter-clockwise (increasing beta)" => inp.m_ext;
         // ---- outputs
-        real x: output, "m" / "mm", "Cylinder stroke (0 = fully retracted)" => out.x;
-        real v: output, "m/s" / "mm/s", "Cylinder velocity, positive = extension" => out.v;
-        real beta: output, "rad" / "deg", "Absolute knuckle-boom angle from +X, counter-clockwise" => out.beta;
-        real omega: output, "rad/s" / "deg/s", "Knuckle-boom angular rate" => out.omega;
-        real p_A: output, "Pa" / "bar", "Piston-side chamber pressure p_A2" => out.p_a2;
-        real p_B: output, "Pa" / "bar", "Rod-side chamber pressure p_B2" => out.p_b2;
-        real p_A1: output, "Pa" / "bar", "Line pressure A1 (valve port A, upstream of CBV a)" => out.p_a1;
-        real p_B1: output, "Pa" / "bar", "Line pressure B1 (valve port B, upstream of CBV b)" => out.p_b1;
-        real p_P: output, "Pa" / "bar", "Pressure between compensator and metering orifice" => out.p_p;
-        real p_load: output, "Pa" / "bar", "Load-sensing pressure (p_A1 if u_s >= 0 else p_B1)" => out.p_load;
-        real F_cyl: output, "N" / "kN", "Net cylinder force on the rod pin (pressures, friction, end stops, F_ext)" => out.f_cyl;
-        real u_s: output, "1", "Spool position (first-order lag of u)" => out.u_s;
-        real u_cbv_a: output, "1", "Opening of counterbalance valve a (piston side)" => out.u_a;
-        real u_cbv_b: output, "1", "Opening of counterbalance valve b (rod side)" => out.u_b;
-        real u_pc: output, "1", "Pressure compensator opening" => out.u_pc;
-        real Q_in: output, "m3/s" / "L/min", "Meter-in flow through the compensator (P->A or P->B)" => out.q_in;
-        real Q_out: output, "m3/s" / "L/min", "Meter-out flow to tank (B->T or A->T)" => out.q_out;
-        real h_arm: output, "m" / "mm", "Moment arm h = dL/dbeta of the cylinder about the knuckle joint" => out.h;
-        real M_g: output, "N.m" / "kN.m", "Gravity moment of the knuckle boom about the joint" => out.m_g;
+        real x: output, "m" / "mm", nominal 0.1, depends(x), "Cylinder stroke (0 = fully retracted)" => out.x;
+        real v: output, "m/s" / "mm/s", depends(x, omega), "Cylinder velocity, positive = extension" => out.v;
+        real beta: output, "rad" / "deg", depends(x), "Absolute knuckle-boom angle from +X, counter-clockwise" => out.beta;
+        real omega: output, "rad/s" / "deg/s", nominal 0.1, depends(omega), "Knuckle-boom angular rate" => out.omega;
+        real p_A: output, "Pa" / "bar", nominal 1e7, depends(p_A), "Piston-side chamber pressure p_A2" => out.p_a2;
+        real p_B: output, "Pa" / "bar", nominal 1e7, depends(p_B), "Rod-side chamber pressure p_B2" => out.p_b2;
+        real p_A1: output, "Pa" / "bar", nominal 1e7, depends(p_A1), "Line pressure A1 (valve port A, upstream of CBV a)" => out.p_a1;
+        real p_B1: output, "Pa" / "bar", nominal 1e7, depends(p_B1), "Line pressure B1 (valve port B, upstream of CBV b)" => out.p_b1;
+        real p_P: output, "Pa" / "bar", depends(p_s, p_A1, p_B1, u_s), "Pressure between compensator and metering orifice" => out.p_p;
+        real p_load: output, "Pa" / "bar", depends(p_A1, p_B1, u_s), "Load-sensing pressure (p_A1 if u_s >= 0 else p_B1)" => out.p_load;
+        real F_cyl: output, "N" / "kN", depends(F_ext, x, omega, p_A, p_B), "Net cylinder force on the rod pin (pressures, friction, end stops, F_ext)" => out.f_cyl;
+        real u_s: output, "1", nominal 1.0, depends(u_s), "Spool position (first-order lag of u)" => out.u_s;
+        real u_cbv_a: output, "1", nominal 1.0, depends(u_cbv_a), "Opening of counterbalance valve a (piston side)" => out.u_a;
+        real u_cbv_b: output, "1", nominal 1.0, depends(u_cbv_b), "Opening of counterbalance valve b (rod side)" => out.u_b;
+        real u_pc: output, "1", depends(p_s, p_A1, p_B1, u_s), "Pressure compensator opening" => out.u_pc;
+        real Q_in: output, "m3/s" / "L/min", depends(p_s, p_A1, p_B1, u_s), "Meter-in flow through the compensator (P->A or P->B)" => out.q_in;
+        real Q_out: output, "m3/s" / "L/min", depends(p_A1, p_B1, u_s), "Meter-out flow to tank (B->T or A->T)" => out.q_out;
+        real h_arm: output, "m" / "mm", depends(x), "Moment arm h = dL/dbeta of the cylinder about the knuckle joint" => out.h;
+        real M_g: output, "N.m" / "kN.m", depends(x), "Gravity moment of the knuckle boom about the joint" => out.m_g;
         // ---- parameters: mechanics and geometry (§2.1)
         real m_k: parameter, "kg", min 1.0, max 1e5, "Knuckle-boom mass (paper Table 2)" => p.m_k;
         real I_cm: parameter, "kg.m2", min 0.0, max 1e6, "Knuckle-boom inertia about its centre of mass (paper Table 2)" => p.i_cm;
@@ -492,5 +554,16 @@ fn plant_variables() -> Vec<Var<KnuckleCylinder>> {
         real I_K: calculated_parameter, "kg.m2", "Inertia about the knuckle joint I_cm + m_k r_c^2" => d.i_k;
         real k_PA: calculated_parameter, "m3/(s.Pa0.5)", "Meter-in flow coefficient k_PA = k_PB = Q_max/sqrt(p_set)" => d.k_pa;
         real beta0: calculated_parameter, "rad" / "deg", "Initial knuckle angle from the inverse kinematics at x0" => d.beta0;
+        // ---- Model Exchange: the derivatives of the 9 continuous states, in state-vector order
+        // (rhs::X, OMEGA, PA1, PB1, PA2, PB2, UA, UB, US), with their exact dependencies
+        real der(x): local, "m/s" / "mm/s", depends(x, omega), "Stroke rate dx/dt = h(x) omega" => der.x;
+        real der(omega): local, "rad/s2" / "deg/s2", depends(F_ext, M_ext, x, omega, p_A, p_B), "Angular acceleration of the knuckle boom" => der.omega;
+        real der(p_A1): local, "Pa/s" / "bar/s", depends(p_s, p_A1, p_A, u_cbv_a, u_s), "Rate of the line pressure A1" => der.p_a1;
+        real der(p_B1): local, "Pa/s" / "bar/s", depends(p_s, p_B1, p_B, u_cbv_b, u_s), "Rate of the line pressure B1" => der.p_b1;
+        real der(p_A): local, "Pa/s" / "bar/s", depends(x, omega, p_A1, p_A, p_B, u_cbv_a), "Rate of the piston-side chamber pressure" => der.p_a2;
+        real der(p_B): local, "Pa/s" / "bar/s", depends(x, omega, p_B1, p_A, p_B, u_cbv_b), "Rate of the rod-side chamber pressure" => der.p_b2;
+        real der(u_cbv_a): local, "1/s", depends(p_B1, p_A, u_cbv_a), "Opening rate of counterbalance valve a" => der.u_a;
+        real der(u_cbv_b): local, "1/s", depends(p_A1, p_B, u_cbv_b), "Opening rate of counterbalance valve b" => der.u_b;
+        real der(u_s): local, "1/s", depends(u, u_s), "Spool rate (u - u_s)/tau_s" => der.u_s;
     ]
 }

@@ -344,6 +344,9 @@ impl Driver {
                 let wrong_guid = format!("{}x", fmu.guid());
                 match k {
                     3 => a.guid = Some(&wrong_guid),
+                    // Model Exchange where the FMU offers only co-simulation, else a type
+                    // that does not exist
+                    4 if fmu.has_model_exchange() => a.fmu_type = 7,
                     4 => a.fmu_type = MODEL_EXCHANGE,
                     _ => a.name = Some(""),
                 }

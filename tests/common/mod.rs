@@ -122,6 +122,31 @@ pub struct Api {
     pub get_integer_status: unsafe extern "C" fn(Component, c_int, *mut c_int) -> c_int,
     pub get_boolean_status: unsafe extern "C" fn(Component, c_int, *mut c_int) -> c_int,
     pub get_string_status: unsafe extern "C" fn(Component, c_int, *mut *const c_char) -> c_int,
+    // Model Exchange (exported by every FMU of the layer; refused on co-simulation instances)
+    pub enter_event_mode: FnVoid,
+    pub new_discrete_states: unsafe extern "C" fn(Component, *mut EventInfo) -> c_int,
+    pub enter_continuous_time_mode: FnVoid,
+    pub completed_integrator_step:
+        unsafe extern "C" fn(Component, c_int, *mut c_int, *mut c_int) -> c_int,
+    pub set_time: unsafe extern "C" fn(Component, f64) -> c_int,
+    pub set_continuous_states: unsafe extern "C" fn(Component, *const f64, usize) -> c_int,
+    pub get_continuous_states: unsafe extern "C" fn(Component, *mut f64, usize) -> c_int,
+    pub get_derivatives: unsafe extern "C" fn(Component, *mut f64, usize) -> c_int,
+    pub get_event_indicators: unsafe extern "C" fn(Component, *mut f64, usize) -> c_int,
+    pub get_nominals_of_continuous_states:
+        unsafe extern "C" fn(Component, *mut f64, usize) -> c_int,
+}
+
+/// `fmi2EventInfo`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct EventInfo {
+    pub new_discrete_states_needed: c_int,
+    pub terminate_simulation: c_int,
+    pub nominals_of_continuous_states_changed: c_int,
+    pub values_of_continuous_states_changed: c_int,
+    pub next_event_time_defined: c_int,
+    pub next_event_time: f64,
 }
 
 /// Resolve `name` in `handle` as a function pointer of type `T`.
@@ -170,6 +195,16 @@ impl Api {
             get_integer_status: sym(h, "fmi2GetIntegerStatus"),
             get_boolean_status: sym(h, "fmi2GetBooleanStatus"),
             get_string_status: sym(h, "fmi2GetStringStatus"),
+            enter_event_mode: sym(h, "fmi2EnterEventMode"),
+            new_discrete_states: sym(h, "fmi2NewDiscreteStates"),
+            enter_continuous_time_mode: sym(h, "fmi2EnterContinuousTimeMode"),
+            completed_integrator_step: sym(h, "fmi2CompletedIntegratorStep"),
+            set_time: sym(h, "fmi2SetTime"),
+            set_continuous_states: sym(h, "fmi2SetContinuousStates"),
+            get_continuous_states: sym(h, "fmi2GetContinuousStates"),
+            get_derivatives: sym(h, "fmi2GetDerivatives"),
+            get_event_indicators: sym(h, "fmi2GetEventIndicators"),
+            get_nominals_of_continuous_states: sym(h, "fmi2GetNominalsOfContinuousStates"),
         }
     }
 }
@@ -329,6 +364,11 @@ pub struct VarInfo {
 impl Fmu {
     pub fn guid(&self) -> &str {
         &self.md.guid
+    }
+
+    /// Does the model description offer Model Exchange too?
+    pub fn has_model_exchange(&self) -> bool {
+        self.md.model_exchange.is_some()
     }
 
     pub fn vars(&self) -> Vec<VarInfo> {

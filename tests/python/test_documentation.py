@@ -88,7 +88,9 @@ def test_states_platforms_interfaces_flags_and_reference(fmu):
     assert platforms, "the FMU ships no binary"
     shown = re.findall(r"binaries/(\w+)/" + re.escape(ident) + r"\.\w+", facts["platforms"])
     assert sorted(shown) == platforms, facts["platforms"]
-    assert "Co-Simulation" in facts["interfaces"] and root.find("ModelExchange") is None
+    assert "Co-Simulation" in facts["interfaces"]
+    me = root.find("ModelExchange")
+    assert ("Model Exchange is not provided" in facts["interfaces"]) == (me is None)
     assert facts["FMI version"] == root.get("fmiVersion") and facts["GUID"] == root.get("guid")
     flags = {k: v for k, v in cs.attrib.items() if k != "modelIdentifier"}
     assert len(flags) == 10

@@ -1,0 +1,434 @@
+//! The plant as Model Exchange through the C ABI of the packaged FMU: the calling sequence of
+//! FMI 2.0 §3.2.3, the continuous-state functions against the model's own right-hand side, and
+//! misuse (wrong state, NULL arrays, wrong sizes, non-finite states).
+
+mod common;
+
+use common::*;
+use fmi::{Model, NoLog};
+use knuckle::plant::KnuckleCylinder;
+
+const NX: usize = 9;
+const STATES: [&str; NX] = [
+    "x", "omega", "p_A1", "p_B1", "p_A", "p_B", "u_cbv_a", "u_cbv_b", "u_s",
+];
+
+fn me_args(name: &str) -> InstantiateArgs<'_> {
+    let mut a = InstantiateArgs::new(plant(), name);
+    a.fmu_type = MODEL_EXCHANGE;
+    a
+}
+
+/// A Model Exchange instance of the plant, initialized at t = 0, in event mode.
+fn me_event_mode(name: &str) -> Inst {
+    let i = Inst::try_new(plant(), &me_args(name)).expect("ME instantiation");
+    i.init(&[]);
+    i
+}
+
+/// ... and in continuous-time mode.
+fn me_ctm(name: &str) -> Inst {
+    let i = me_event_mode(name);
+    let mut e = event_info();
+    i.ok(
+        unsafe { (i.fmu.api.new_discrete_states)(i.c, &mut e) },
+        "fmi2NewDiscreteStates",
+    );
+    i.ok(
+        unsafe { (i.fmu.api.enter_continuous_time_mode)(i.c) },
+        "fmi2EnterContinuousTimeMode",
+    );
+    i
+}
+
+fn event_info() -> EventInfo {
+    EventInfo {
+        new_discrete_states_needed: 7,
+        terminate_simulation: 7,
+        nominals_of_continuous_states_changed: 7,
+        values_of_continuous_states_changed: 7,
+        next_event_time_defined: 7,
+        next_event_time: f64::NAN,
+    }
+}
+
+fn states(i: &Inst) -> (i32, Vec<f64>) {
+    let mut x = vec![f64::NAN; NX];
+    let s = unsafe { (i.fmu.api.get_continuous_states)(i.c, x.as_mut_ptr(), NX) };
+    (s, x)
+}
+
+fn set_states(i: &Inst, x: &[f64]) -> i32 {
+    unsafe { (i.fmu.api.set_continuous_states)(i.c, x.as_ptr(), x.len()) }
+}
+
+fn derivatives(i: &Inst) -> (i32, Vec<f64>) {
+    let mut dx = vec![f64::NAN; NX];
+    let s = unsafe { (i.fmu.api.get_derivatives)(i.c, dx.as_mut_ptr(), NX) };
+    (s, dx)
+}
+
+/// The model itself, initialized with default parameters (the FMU's right-hand side).
+fn direct_model() -> KnuckleCylinder {
+    let mut m = KnuckleCylinder::default();
+    m.initialize(0.0, &mut NoLog).unwrap();
+    m
+}
+
+/// A state along the nominal operation: moving, both lines pressurized, CBVs partly open.
+fn moving_state() -> [f64; NX] {
+    [0.31, 0.012, 95e5, 42e5, 88e5, 61e5, 0.35, 0.6, 0.45]
+}
+
+#[test]
+fn the_main_sequence_and_the_states_of_the_equilibrium() {
+    let i = me_event_mode("me");
+    let mut e = event_info();
+    i.ok(
+        unsafe { (i.fmu.api.new_discrete_states)(i.c, &mut e) },
+        "fmi2NewDiscreteStates",
+    );
+    // no discrete states, no time events: everything false
+    assert_eq!(
+        [
+            e.new_discrete_states_needed,
+            e.terminate_simulation,
+            e.nominals_of_continuous_states_changed,
+            e.values_of_continuous_states_changed,
+            e.next_event_time_defined
+        ],
+        [0; 5]
+    );
+    i.ok(
+        unsafe { (i.fmu.api.enter_continuous_time_mode)(i.c) },
+        "fmi2EnterContinuousTimeMode",
+    );
+    let (s, x) = states(&i);
+    i.ok(s, "fmi2GetContinuousStates");
+    let m = direct_model();
+    assert_eq!(
+        x,
+        m.state().to_vec(),
+        "the initial states are the equilibrium"
+    );
+    for (k, n) in STATES.iter().enumerate() {
+        assert_eq!(i.real(n), x[k], "state variable {n}");
+    }
+    let mut nom = vec![0.0; NX];
+    i.ok(
+        unsafe { (i.fmu.api.get_nominals_of_continuous_states)(i.c, nom.as_mut_ptr(), NX) },
+        "fmi2GetNominalsOfContinuousStates",
+    );
+    assert_eq!(nom, [0.1, 0.1, 1e7, 1e7, 1e7, 1e7, 1.0, 1.0, 1.0]);
+    // at rest in equilibrium the mechanics does not move
+    let (s, dx) = derivatives(&i);
+    i.ok(s, "fmi2GetDerivatives");
+    assert_eq!(dx[0], 0.0);
+    assert!(dx[1].abs() < 1e-9, "domega = {}", dx[1]);
+    // zero event indicators: an empty array (NULL allowed) is fine
+    let s = unsafe { (i.fmu.api.get_event_indicators)(i.c, std::ptr::null_mut(), 0) };
+    i.ok(s, "fmi2GetEventIndicators");
+    let (mut enter, mut term) = (7, 7);
+    let s = unsafe { (i.fmu.api.completed_integrator_step)(i.c, 1, &mut enter, &mut term) };
+    i.ok(s, "fmi2CompletedIntegratorStep");
+    assert_eq!((enter, term), (0, 0));
+    i.ok(
+        unsafe { (i.fmu.api.enter_event_mode)(i.c) },
+        "fmi2EnterEventMode",
+    );
+    i.ok(
+        unsafe { (i.fmu.api.enter_continuous_time_mode)(i.c) },
+        "fmi2EnterContinuousTimeMode",
+    );
+    i.ok(i.terminate(), "fmi2Terminate");
+    let (s, _) = derivatives(&i);
+    i.ok(s, "fmi2GetDerivatives in terminated");
+    i.ok(i.reset(), "fmi2Reset");
+    i.init(&[]);
+}
+
+#[test]
+fn derivatives_and_outputs_are_the_right_hand_side_at_the_set_states_and_inputs() {
+    let i = me_ctm("rhs");
+    let mut m = direct_model();
+    for (k, u) in [0.7, -0.6, 0.0].into_iter().enumerate() {
+        let mut y = moving_state();
+        y[8] = u * 0.9;
+        y[1] *= if u < 0.0 { -1.0 } else { 1.0 };
+        y[0] += 0.05 * k as f64;
+        i.ok(
+            unsafe { (i.fmu.api.set_time)(i.c, 0.1 * k as f64) },
+            "fmi2SetTime",
+        );
+        i.ok(set_states(&i, &y), "fmi2SetContinuousStates");
+        i.ok(
+            i.set_real(&[i.fmu.vr("u"), i.fmu.vr("F_ext")], &[u, 1e3]),
+            "fmi2SetReal",
+        );
+        let (s, dx) = derivatives(&i);
+        i.ok(s, "fmi2GetDerivatives");
+        m.inp.u = u;
+        m.inp.f_ext = 1e3;
+        m.set_state(y);
+        let want = m.diagnostics();
+        assert_eq!(dx, want.dy.to_vec(), "bitwise the model's right-hand side");
+        // outputs follow the states and inputs at once (no step in between)
+        assert_eq!(i.real("x"), y[0]);
+        assert_eq!(i.real("p_A"), y[4]);
+        assert_eq!(i.real("F_cyl"), want.f_cyl);
+        assert_eq!(i.real("Q_in"), want.q_pa + want.q_pb);
+        assert_eq!(i.real("der(p_A1)"), dx[2]);
+        let (s, x) = states(&i);
+        i.ok(s, "fmi2GetContinuousStates");
+        assert_eq!(x, y.to_vec());
+    }
+}
+
+#[test]
+fn fmu_states_replay_and_do_not_cross_interfaces() {
+    let i = me_ctm("snap");
+    i.ok(set_states(&i, &moving_state()), "fmi2SetContinuousStates");
+    let (s, snap) = i.get_state();
+    i.ok(s, "fmi2GetFMUstate");
+    let (_, d0) = derivatives(&i);
+    let mut y = moving_state();
+    y[4] = 30e5;
+    i.ok(set_states(&i, &y), "fmi2SetContinuousStates");
+    assert_ne!(derivatives(&i).1, d0);
+    i.ok(i.set_state(snap), "fmi2SetFMUstate");
+    assert_eq!(derivatives(&i).1, d0, "restored bitwise");
+    assert_eq!(states(&i).1, moving_state().to_vec());
+    // a co-simulation state (stepComplete) does not fit a Model Exchange instance
+    let cs = Inst::initialized(plant(), "cs", &[]);
+    let (s, cs_snap) = cs.get_state();
+    cs.ok(s, "fmi2GetFMUstate");
+    let (s, bytes) = cs.serialize(cs_snap);
+    cs.ok(s, "fmi2SerializeFMUstate");
+    let me = me_ctm("snap2");
+    let st = me.set_state(cs_snap);
+    me.expect(
+        st,
+        ERROR,
+        "fmi2SetFMUstate",
+        &["stepComplete", "Model Exchange"],
+    );
+    let me = me_ctm("snap3");
+    let (st, _) = me.deserialize(&bytes);
+    me.expect(st, ERROR, "fmi2DeSerializeFMUstate", &["stepComplete"]);
+    // and the other way round
+    let (s, me_snap) = i.get_state();
+    i.ok(s, "fmi2GetFMUstate");
+    let cs2 = Inst::initialized(plant(), "cs2", &[]);
+    let st = cs2.set_state(me_snap);
+    cs2.expect(
+        st,
+        ERROR,
+        "fmi2SetFMUstate",
+        &["continuousTimeMode", "Co-Simulation"],
+    );
+}
+
+/// Each case starts from a fresh instance in continuous-time mode (an error is final).
+#[test]
+fn misuse_answers_error_with_a_message_and_changes_nothing() {
+    let y = moving_state();
+    let api = &plant().api;
+    type Case = (
+        &'static str,
+        fn(&Inst) -> i32,
+        &'static str,
+        &'static [&'static str],
+    );
+    let cases: Vec<Case> = vec![
+        (
+            "8 states",
+            |i| set_states(i, &moving_state()[..8]),
+            "fmi2SetContinuousStates",
+            &["nx = 8", "9"],
+        ),
+        (
+            "10 states",
+            |i| set_states(i, &[0.0; 10]),
+            "fmi2SetContinuousStates",
+            &["nx = 10"],
+        ),
+        (
+            "NULL states",
+            |i| unsafe { (i.fmu.api.set_continuous_states)(i.c, std::ptr::null(), NX) },
+            "fmi2SetContinuousStates",
+            &["NULL"],
+        ),
+        (
+            "NaN pressure",
+            |i| {
+                let mut y = moving_state();
+                y[4] = f64::NAN;
+                set_states(i, &y)
+            },
+            "fmi2SetContinuousStates",
+            &["state 4", "p_A", "NaN", "nothing was set"],
+        ),
+        (
+            "infinite stroke",
+            |i| {
+                let mut y = moving_state();
+                y[0] = f64::INFINITY;
+                set_states(i, &y)
+            },
+            "fmi2SetContinuousStates",
+            &["state 0", "(x)", "inf"],
+        ),
+        (
+            "derivatives of 8",
+            |i| {
+                let mut d = [0.0; 8];
+                unsafe { (i.fmu.api.get_derivatives)(i.c, d.as_mut_ptr(), 8) }
+            },
+            "fmi2GetDerivatives",
+            &["nx = 8"],
+        ),
+        (
+            "NULL derivatives",
+            |i| unsafe { (i.fmu.api.get_derivatives)(i.c, std::ptr::null_mut(), NX) },
+            "fmi2GetDerivatives",
+            &["NULL"],
+        ),
+        (
+            "NULL states out",
+            |i| unsafe { (i.fmu.api.get_continuous_states)(i.c, std::ptr::null_mut(), NX) },
+            "fmi2GetContinuousStates",
+            &["NULL"],
+        ),
+        (
+            "nominals of 3",
+            |i| {
+                let mut d = [0.0; 3];
+                unsafe { (i.fmu.api.get_nominals_of_continuous_states)(i.c, d.as_mut_ptr(), 3) }
+            },
+            "fmi2GetNominalsOfContinuousStates",
+            &["nx = 3"],
+        ),
+        (
+            "one event indicator",
+            |i| {
+                let mut z = [0.0; 1];
+                unsafe { (i.fmu.api.get_event_indicators)(i.c, z.as_mut_ptr(), 1) }
+            },
+            "fmi2GetEventIndicators",
+            &["ni = 1", "0"],
+        ),
+        (
+            "NaN time",
+            |i| unsafe { (i.fmu.api.set_time)(i.c, f64::NAN) },
+            "fmi2SetTime",
+            &["NaN"],
+        ),
+        (
+            "fmi2NewDiscreteStates in continuous-time mode",
+            |i| {
+                let mut e = event_info();
+                unsafe { (i.fmu.api.new_discrete_states)(i.c, &mut e) }
+            },
+            "fmi2NewDiscreteStates",
+            &["continuousTimeMode"],
+        ),
+        (
+            "NULL completedIntegratorStep flags",
+            |i| unsafe {
+                (i.fmu.api.completed_integrator_step)(
+                    i.c,
+                    1,
+                    std::ptr::null_mut(),
+                    std::ptr::null_mut(),
+                )
+            },
+            "fmi2CompletedIntegratorStep",
+            &["NULL"],
+        ),
+        (
+            "fmi2DoStep",
+            |i| i.do_step(0.0, 1e-3),
+            "fmi2DoStep",
+            &["continuousTimeMode"],
+        ),
+        (
+            "a parameter in continuous-time mode",
+            |i| i.set_real(&[i.fmu.vr("K_out")], &[1.0]),
+            "fmi2SetReal",
+            &["K_out", "continuousTimeMode"],
+        ),
+        (
+            "a NaN input",
+            |i| i.set_real(&[i.fmu.vr("p_s")], &[f64::NAN]),
+            "fmi2SetReal",
+            &["p_s", "not finite"],
+        ),
+    ];
+    for (what, call, func, words) in cases {
+        let i = me_ctm(what);
+        i.ok(set_states(&i, &y), "fmi2SetContinuousStates");
+        let before = derivatives(&i).1;
+        i.take_log();
+        let s = call(&i);
+        i.expect(s, ERROR, func, words);
+        // the instance is in the error state; Get still answers and shows nothing changed
+        let (s, x) = states(&i);
+        assert_eq!(s, OK, "{what}: fmi2GetContinuousStates in error");
+        assert_eq!(x, y.to_vec(), "{what}: states changed");
+        assert_eq!(derivatives(&i).1, before, "{what}: derivatives changed");
+        // only reset, FMU state and free leave the error state
+        assert_eq!(set_states(&i, &y), ERROR, "{what}");
+        i.ok(i.reset(), "fmi2Reset");
+    }
+    // event-mode-only and continuous-time-only functions in the wrong mode
+    let i = me_event_mode("em");
+    let s = set_states(&i, &y);
+    i.expect(
+        s,
+        ERROR,
+        "fmi2SetContinuousStates",
+        &["not allowed", "eventMode"],
+    );
+    let i = me_event_mode("em2");
+    let (mut a, mut b) = (0, 0);
+    let s = unsafe { (api.completed_integrator_step)(i.c, 1, &mut a, &mut b) };
+    i.expect(s, ERROR, "fmi2CompletedIntegratorStep", &["eventMode"]);
+    // before initialization: no time, no derivatives; nominals are fine
+    let i = Inst::try_new(plant(), &me_args("early")).unwrap();
+    let mut nom = [0.0; NX];
+    i.ok(
+        unsafe { (api.get_nominals_of_continuous_states)(i.c, nom.as_mut_ptr(), NX) },
+        "fmi2GetNominalsOfContinuousStates in instantiated",
+    );
+    let s = unsafe { (api.set_time)(i.c, 0.0) };
+    i.expect(s, ERROR, "fmi2SetTime", &["instantiated"]);
+    // the Model Exchange functions on a co-simulation instance
+    let cs = Inst::initialized(plant(), "cs", &[]);
+    let s = unsafe { (api.set_time)(cs.c, 0.0) };
+    cs.expect(s, ERROR, "fmi2SetTime", &["stepComplete"]);
+    let cs = Inst::initialized(plant(), "cs2", &[]);
+    let (s, _) = derivatives(&cs);
+    cs.expect(s, ERROR, "fmi2GetDerivatives", &["stepComplete"]);
+    // NULL and foreign components
+    let s = unsafe { (api.get_derivatives)(std::ptr::null_mut(), nom.as_mut_ptr(), NX) };
+    assert_eq!(s, ERROR);
+    let ctrl = Inst::initialized(controller(), "ctrl", &[]);
+    let s = unsafe { (api.set_time)(ctrl.c, 0.0) };
+    assert_eq!(s, ERROR, "a controller instance is not a plant instance");
+}
+
+#[test]
+fn outputs_follow_inputs_and_states_without_a_step_in_continuous_time_mode() {
+    let i = me_ctm("feed");
+    let y = moving_state();
+    i.ok(set_states(&i, &y), "fmi2SetContinuousStates");
+    let q1 = i.real("Q_in");
+    i.ok(i.set_real(&[i.fmu.vr("p_s")], &[150e5]), "fmi2SetReal");
+    let q2 = i.real("Q_in");
+    assert!(q2 < q1, "less supply, less flow: {q1} -> {q2}");
+    // x does not depend on u (no algebraic loop with the controller)
+    let x = i.real("x");
+    i.ok(i.set_real(&[i.fmu.vr("u")], &[-1.0]), "fmi2SetReal");
+    assert_eq!(i.real("x"), x);
+    assert_eq!(i.real("der(u_s)"), (-1.0 - y[8]) * (1.0 / 0.08));
+}
