@@ -272,4 +272,56 @@ fn main() {
     println!(
         "instance size: model struct {model} B (heap 0 B), fmi::Instance<KnuckleCylinder> {inst} B (+ instance name and logger box on the heap); {n_real} Real variables"
     );
+    model_exchange_costs(t_end.min(100.0));
+}
+
+/// Cost of one right-hand side (what fmi2GetDerivatives evaluates) and of one exact Jacobian
+/// (28 x 13, what fmi2GetDirectionalDerivative uses), at states along the nominal closed loop.
+fn model_exchange_costs(t_end: f64) {
+    use knuckle::plant::jacobian::{jacobian, COLS, ROWS};
+    let mut plant = KnuckleCylinder::default();
+    plant.initialize(0.0, &mut NoLog).unwrap();
+    let path = Path::default();
+    let ctrl = FixedGain::nominal(&plant);
+    let mut states = Vec::new();
+    scenario::run_closed_loop(&mut plant, &path, &ctrl, t_end, 1e-3, |_, p| {
+        states.push((*p.state(), p.inp.sanitised()));
+    })
+    .unwrap();
+    let c = *plant.consts();
+    let reps = 5;
+    let time = |f: &mut dyn FnMut() -> f64| {
+        let mut best = f64::INFINITY;
+        let mut sink = 0.0;
+        for _ in 0..reps {
+            let t0 = Instant::now();
+            sink += f();
+            best = best.min(t0.elapsed().as_secs_f64());
+        }
+        (best / states.len() as f64, sink)
+    };
+    let (t_rhs, s1) = time(&mut || {
+        states
+            .iter()
+            .map(|(y, i)| std::hint::black_box(c.eval(y, i)).dy[1])
+            .sum()
+    });
+    let mut jac = vec![0.0; ROWS * COLS];
+    let (t_jac, s2) = time(&mut || {
+        let mut acc = 0.0;
+        for (y, i) in &states {
+            jacobian(&c, y, i, &mut jac);
+            acc += std::hint::black_box(&jac)[COLS + 1];
+        }
+        acc
+    });
+    println!(
+        "Model Exchange ({} states along {t_end} s of the loop, best of {reps}): one right-hand side {:.0} ns, one exact Jacobian ({ROWS} x {COLS}, dual numbers) {:.2} us = {:.1} right-hand sides (checksums {:.3e} {:.3e})",
+        states.len(),
+        t_rhs * 1e9,
+        t_jac * 1e6,
+        t_jac / t_rhs,
+        s1,
+        s2
+    );
 }

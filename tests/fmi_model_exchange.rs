@@ -432,3 +432,111 @@ fn outputs_follow_inputs_and_states_without_a_step_in_continuous_time_mode() {
     assert_eq!(i.real("x"), x);
     assert_eq!(i.real("der(u_s)"), (-1.0 - y[8]) * (1.0 / 0.08));
 }
+
+fn dir_der(i: &Inst, unknowns: &[&str], knowns: &[&str], seed: &[f64]) -> (i32, Vec<f64>) {
+    let u: Vec<Vr> = unknowns.iter().map(|n| i.fmu.vr(n)).collect();
+    let k: Vec<Vr> = knowns.iter().map(|n| i.fmu.vr(n)).collect();
+    let mut out = vec![f64::NAN; u.len()];
+    let s = unsafe {
+        (i.fmu.api.get_directional_derivative)(
+            i.c,
+            u.as_ptr(),
+            u.len(),
+            k.as_ptr(),
+            k.len(),
+            seed.as_ptr(),
+            out.as_mut_ptr(),
+        )
+    };
+    (s, out)
+}
+
+#[test]
+fn directional_derivatives_are_the_exact_jacobian_in_both_interfaces() {
+    use knuckle::plant::jacobian::COLS;
+    let y = moving_state();
+    let mut m = direct_model();
+    m.set_state(y);
+    m.inp.u = 0.45;
+    let mut j = vec![0.0; 28 * COLS];
+    m.jacobian(&mut j);
+    // Model Exchange at the set states: d der(p_A) / d (x, p_A), one column at a time and as a
+    // combination
+    let i = me_ctm("dd");
+    i.ok(set_states(&i, &y), "fmi2SetContinuousStates");
+    i.ok(i.set_real(&[i.fmu.vr("u")], &[0.45]), "fmi2SetReal");
+    let (s, d) = dir_der(&i, &["der(p_A)", "F_cyl", "x"], &["x"], &[1.0]);
+    i.ok(s, "fmi2GetDirectionalDerivative");
+    assert_eq!(d, vec![j[4 * COLS], j[(9 + 10) * COLS], 1.0]);
+    let (s, d) = dir_der(&i, &["der(p_A)"], &["x", "p_A", "u"], &[2.0, -1e-7, 3.0]);
+    i.ok(s, "fmi2GetDirectionalDerivative");
+    let want = j[4 * COLS] * 2.0 + j[4 * COLS + 4] * -1e-7 + j[4 * COLS + 9] * 3.0;
+    assert!(
+        (d[0] - want).abs() <= 1e-12 * want.abs(),
+        "{} vs {want}",
+        d[0]
+    );
+    // u reaches only der(u_s): -1/tau_s
+    let (s, d) = dir_der(&i, &["der(u_s)", "der(omega)", "Q_in"], &["u"], &[1.0]);
+    i.ok(s, "fmi2GetDirectionalDerivative");
+    assert_eq!(d, vec![1.0 / 0.08, 0.0, 0.0]);
+    // co-simulation: at the communication point (after initialization, the equilibrium)
+    let cs = Inst::initialized(plant(), "dd-cs", &[]);
+    let (s, d) = dir_der(&cs, &["der(u_s)", "Q_in"], &["u_s", "p_s"], &[1.0, 0.0]);
+    cs.ok(s, "fmi2GetDirectionalDerivative");
+    assert_eq!(d[0], -1.0 / 0.08);
+    // misuse: a parameter is no known, an input no unknown, NULL seeds, before initialization
+    for (what, unknowns, knowns, words) in [
+        (
+            "parameter known",
+            &["x"][..],
+            &["K_out"][..],
+            &["vKnown_ref", "K_out"][..],
+        ),
+        (
+            "input unknown",
+            &["u"][..],
+            &["x"][..],
+            &["vUnknown_ref", "u"][..],
+        ),
+        (
+            "output known",
+            &["x"][..],
+            &["Q_in"][..],
+            &["vKnown_ref", "Q_in"][..],
+        ),
+    ] {
+        let i = me_ctm(what);
+        let (s, _) = dir_der(&i, unknowns, knowns, &vec![1.0; knowns.len()]);
+        i.expect(s, ERROR, "fmi2GetDirectionalDerivative", words);
+    }
+    let i = me_ctm("NaN seed");
+    let (s, _) = dir_der(&i, &["x"], &["x"], &[f64::NAN]);
+    i.expect(
+        s,
+        ERROR,
+        "fmi2GetDirectionalDerivative",
+        &["dvKnown", "NaN"],
+    );
+    let i = me_ctm("NULL");
+    let vr = [i.fmu.vr("x")];
+    let s = unsafe {
+        (i.fmu.api.get_directional_derivative)(
+            i.c,
+            vr.as_ptr(),
+            1,
+            vr.as_ptr(),
+            1,
+            std::ptr::null(),
+            std::ptr::null_mut(),
+        )
+    };
+    i.expect(s, ERROR, "fmi2GetDirectionalDerivative", &["NULL"]);
+    let i = Inst::try_new(plant(), &me_args("early")).unwrap();
+    let (s, _) = dir_der(&i, &["x"], &["x"], &[1.0]);
+    i.expect(s, ERROR, "fmi2GetDirectionalDerivative", &["instantiated"]);
+    // the controller does not provide them
+    let c = Inst::initialized(controller(), "ctrl", &[]);
+    let (s, _) = dir_der(&c, &["u"], &["x"], &[1.0]);
+    c.expect(s, ERROR, "fmi2GetDirectionalDerivative", &["not provided"]);
+}

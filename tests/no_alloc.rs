@@ -2,8 +2,8 @@
 //! (no heap allocation inside fmi2DoStep). A counting global allocator watches the
 //! FMI layer's `Instance` (the code behind the C entry points) during a closed loop of both
 //! models, after a warm-up; and the Model Exchange evaluation path of the plant (fmi2SetTime,
-//! fmi2SetContinuousStates, fmi2SetReal, fmi2GetDerivatives, fmi2GetReal) as an integrator
-//! calls it.
+//! fmi2SetContinuousStates, fmi2SetReal, fmi2GetDerivatives, fmi2GetReal,
+//! fmi2GetDirectionalDerivative) as an integrator calls it.
 
 use fmi::{Instance, Model, Status};
 use knuckle::controller::AdaptiveFeedforward;
@@ -136,7 +136,15 @@ fn model_exchange_derivative_calls_do_not_allocate() {
         .iter()
         .map(|n| vr::<KnuckleCylinder>(n))
         .collect();
-    let (mut x, mut dx, mut out) = ([0.0; 9], [0.0; 9], [0.0; 5]);
+    let (mut x, mut dx, mut out, mut jcol) = ([0.0; 9], [0.0; 9], [0.0; 5], [0.0; 9]);
+    let names = [
+        "x", "omega", "p_A1", "p_B1", "p_A", "p_B", "u_cbv_a", "u_cbv_b", "u_s",
+    ];
+    let states: Vec<u32> = names.iter().map(|n| vr::<KnuckleCylinder>(n)).collect();
+    let ders: Vec<u32> = names
+        .iter()
+        .map(|n| vr::<KnuckleCylinder>(&format!("der({n})")))
+        .collect();
     assert_eq!(p.get_continuous_states(&mut x), Status::Ok);
     // explicit Euler at 0.1 ms with a command of both signs, as an integrator would call
     let mut run = |p: &mut Instance<KnuckleCylinder>, k0: usize, n: usize| {
@@ -149,6 +157,12 @@ fn model_exchange_derivative_calls_do_not_allocate() {
             assert_eq!(p.get_derivatives(&mut dx), Status::Ok);
             assert_eq!(p.get_real(&outs, &mut out), Status::Ok);
             assert_eq!(p.completed_integrator_step(), Ok((false, false)));
+            // one Jacobian column, as an implicit integrator asks for it
+            let col = (k % 9) as u32;
+            assert_eq!(
+                p.get_directional_derivative(&ders, &[states[col as usize]], &[1.0], &mut jcol),
+                Status::Ok
+            );
             for i in 0..9 {
                 x[i] += 1e-4 * dx[i];
             }

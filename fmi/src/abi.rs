@@ -877,6 +877,36 @@ pub unsafe fn get_string_status<M: Model, const ID: u64>(
     })
 }
 
+/// fmi2GetDirectionalDerivative: the arrays are checked (NULL only with length 0), then the
+/// model's exact Jacobian is applied to the seed (or, for a model that does not provide it,
+/// the call is refused with fmi2Error).
+pub unsafe fn get_directional_derivative<M: Model, const ID: u64>(
+    c: fmi2Component,
+    v_unknown: *const fmi2ValueReference,
+    n_unknown: usize,
+    v_known: *const fmi2ValueReference,
+    n_known: usize,
+    dv_known: *const fmi2Real,
+    dv_unknown: *mut fmi2Real,
+) -> fmi2Status {
+    with::<M, ID>(c, "fmi2GetDirectionalDerivative", |inst| {
+        const F: &str = "fmi2GetDirectionalDerivative";
+        if let Err(s) = inst.check(Func::GetDirectionalDerivative, F) {
+            return s;
+        }
+        let args = (
+            arg_slice(v_unknown, n_unknown, "vUnknown_ref"),
+            arg_slice(v_known, n_known, "vKnown_ref"),
+            arg_slice(dv_known, n_known, "dvKnown"),
+            arg_slice_mut(dv_unknown, n_unknown, "dvUnknown"),
+        );
+        match args {
+            (Ok(u), Ok(k), Ok(dk), Ok(du)) => inst.get_directional_derivative(u, k, dk, du),
+            (Err(e), ..) | (_, Err(e), ..) | (_, _, Err(e), _) | (.., Err(e)) => inst.fail(F, &e),
+        }
+    })
+}
+
 // ---- Model Exchange (FMI 2.0 §3.2). Every entry point checks the calling sequence against
 // the Model Exchange table first, so on a co-simulation instance each answers fmi2Error.
 
@@ -1236,12 +1266,7 @@ macro_rules! export_fmu {
             _dk: *const fmi2Real,
             _du: *mut fmi2Real,
         ) -> fmi2Status {
-            _fmi_abi::unsupported::<$model, _FMI_ID>(
-                c,
-                $crate::state::Func::GetDirectionalDerivative,
-                "fmi2GetDirectionalDerivative",
-                "directional derivatives are not provided (providesDirectionalDerivative=false)",
-            )
+            _fmi_abi::get_directional_derivative::<$model, _FMI_ID>(c, _u, _nu, _k, _nk, _dk, _du)
         }
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetRealInputDerivatives(

@@ -365,7 +365,7 @@ pub fn model_description<M: Model>(guid: &str) -> Result<md::ModelDescription, D
             can_not_use_memory_management_functions: true,
             can_get_and_set_fmu_state: true,
             can_serialize_fmu_state: true,
-            provides_directional_derivative: false,
+            provides_directional_derivative: M::PROVIDES_DIRECTIONAL_DERIVATIVE,
         }),
         co_simulation: md::CoSimulation {
             model_identifier: info.model_identifier.into(),
@@ -378,7 +378,7 @@ pub fn model_description<M: Model>(guid: &str) -> Result<md::ModelDescription, D
             can_not_use_memory_management_functions: true,
             can_get_and_set_fmu_state: true,
             can_serialize_fmu_state: true,
-            provides_directional_derivative: false,
+            provides_directional_derivative: M::PROVIDES_DIRECTIONAL_DERIVATIVE,
         },
         unit_definitions: md::UnitDefinitions { units: used_units },
         type_definitions: md::TypeDefinitions {

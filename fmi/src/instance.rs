@@ -97,6 +97,12 @@ pub struct Instance<M: Model> {
     states: Vec<(usize, usize)>,
     /// Model Exchange: time, inputs or states changed since the last `Model::evaluate`.
     stale: bool,
+    /// Directional derivatives: the Jacobian of the model (rows, columns) and whether it is
+    /// that of the current time, states and inputs; row and column of each value reference.
+    jac: Vec<f64>,
+    jac_valid: bool,
+    jac_row: Vec<Option<usize>>,
+    jac_col: Vec<Option<usize>>,
     guid: &'static str,
     sink: Box<dyn Sink>,
     logging_on: bool,
@@ -111,6 +117,37 @@ pub struct Instance<M: Model> {
     pub(crate) strings: Vec<CString>,
     /// Addresses of the FMU states this instance allocated and has not freed (see `abi.rs`).
     pub(crate) owned_states: Vec<usize>,
+}
+
+/// Rows and columns of [`Model::jacobian`] by value reference: rows are the state derivatives
+/// (state-vector order) then the Real outputs, columns the states then the Real inputs.
+fn jacobian_layout<M>(
+    vars: &[Var<M>],
+    states: &[(usize, usize)],
+) -> (Vec<Option<usize>>, Vec<Option<usize>>) {
+    use crate::model::Causality;
+    let real = |v: &Var<M>| matches!(v.access, Access::Real(..));
+    let mut row = vec![None; vars.len()];
+    let mut col = vec![None; vars.len()];
+    for (k, &(s, d)) in states.iter().enumerate() {
+        row[d] = Some(k);
+        col[s] = Some(k);
+    }
+    let outputs = vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Output && real(v));
+    for (n, (i, _)) in outputs.enumerate() {
+        row[i] = Some(states.len() + n);
+    }
+    let inputs = vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Input && real(v));
+    for (n, (i, _)) in inputs.enumerate() {
+        col[i] = Some(states.len() + n);
+    }
+    (row, col)
 }
 
 /// Adapter that lets a model hook log through the instance's sink.
@@ -151,11 +188,23 @@ impl<M: Model> Instance<M> {
         sink: Box<dyn Sink>,
     ) -> Self {
         let vars = M::variables();
+        let states = crate::model::state_table(&vars);
+        let (jac_row, jac_col) = jacobian_layout(&vars, &states);
+        let rows = jac_row.iter().flatten().count();
+        let cols = jac_col.iter().flatten().count();
         Instance {
             name: name.to_string(),
             interface,
-            states: crate::model::state_table(&vars),
+            states,
             stale: true,
+            jac: if M::PROVIDES_DIRECTIONAL_DERIVATIVE {
+                vec![0.0; rows * cols]
+            } else {
+                Vec::new()
+            },
+            jac_valid: false,
+            jac_row,
+            jac_col,
             guid,
             sink,
             logging_on,
@@ -350,7 +399,7 @@ impl<M: Model> Instance<M> {
                     Interface::CoSimulation => MachineState::StepComplete,
                     Interface::ModelExchange => MachineState::EventMode,
                 };
-                self.stale = true;
+                self.touch();
                 self.core.initialized = true;
                 self.core.time = t0;
                 self.core.last_successful_time = t0;
@@ -379,7 +428,7 @@ impl<M: Model> Instance<M> {
         self.core = Core::new();
         self.preview = None;
         self.dirty = true;
-        self.stale = true;
+        self.touch();
         self.strings.clear();
         self.log(
             Status::Ok,
@@ -591,7 +640,7 @@ impl<M: Model> Instance<M> {
         }
         if !vrs.is_empty() {
             self.dirty = true;
-            self.stale = true;
+            self.touch();
         }
         Status::Ok
     }
@@ -621,7 +670,7 @@ impl<M: Model> Instance<M> {
                     }
                 }
                 if !vrs.is_empty() {
-                    self.stale = true;
+                    self.touch();
                 }
                 return Status::Ok;
             }
@@ -681,6 +730,7 @@ impl<M: Model> Instance<M> {
             Ok(()) => {
                 self.core.time = t + h;
                 self.core.last_successful_time = t + h;
+                self.jac_valid = false;
                 Status::Ok
             }
             Err(ModelError::Discard(m)) => {
@@ -717,7 +767,7 @@ impl<M: Model> Instance<M> {
         self.core = s.core.clone();
         self.preview = None;
         self.dirty = true;
-        self.stale = true;
+        self.touch();
         Status::Ok
     }
 
@@ -766,6 +816,82 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// Time, inputs, states or parameters changed: outputs, derivatives (Model Exchange) and
+    /// the Jacobian must be recomputed before they are read.
+    fn touch(&mut self) {
+        self.stale = true;
+        self.jac_valid = false;
+    }
+
+    /// fmi2GetDirectionalDerivative: `out = J[unknowns, knowns] · seed` with the model's exact
+    /// Jacobian at the current time, states and inputs (in both interfaces; in co-simulation
+    /// the state is the one at the last communication point). Unknowns are state derivatives
+    /// and Real outputs, knowns continuous states and Real inputs.
+    pub fn get_directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Status {
+        const F: &str = "fmi2GetDirectionalDerivative";
+        if let Err(s) = self.check(Func::GetDirectionalDerivative, F) {
+            return s;
+        }
+        if !M::PROVIDES_DIRECTIONAL_DERIVATIVE {
+            return self.fail(
+                F,
+                "directional derivatives are not provided (providesDirectionalDerivative=false)",
+            );
+        }
+        for &vr in unknowns {
+            if self.jac_row.get(vr as usize).copied().flatten().is_none() {
+                let what = self.vars.get(vr as usize).map_or("unknown", |v| v.name);
+                let msg = format!(
+                    "vUnknown_ref {vr} ({what}) is neither a state derivative nor a Real output"
+                );
+                return self.fail(F, &msg);
+            }
+        }
+        for &vr in knowns {
+            if self.jac_col.get(vr as usize).copied().flatten().is_none() {
+                let what = self.vars.get(vr as usize).map_or("unknown", |v| v.name);
+                let msg = format!(
+                    "vKnown_ref {vr} ({what}) is neither a continuous state nor a Real input"
+                );
+                return self.fail(F, &msg);
+            }
+        }
+        if let Some(k) = seed.iter().position(|v| !v.is_finite()) {
+            return self.fail(F, &format!("dvKnown[{k}] = {} is not finite", seed[k]));
+        }
+        self.refresh();
+        let in_init = self.core.state == MachineState::InitializationMode;
+        if in_init || !self.jac_valid {
+            let m = match (&self.preview, in_init) {
+                (Some(p), true) => p,
+                _ => &self.core.model,
+            };
+            m.jacobian(&mut self.jac);
+            self.jac_valid = !in_init;
+        }
+        let cols = self.jac_col.iter().flatten().count();
+        for (i, &u) in unknowns.iter().enumerate() {
+            let r = self.jac_row[u as usize].unwrap_or(0);
+            let mut acc = 0.0;
+            for (j, &k) in knowns.iter().enumerate() {
+                acc += self.jac[r * cols + self.jac_col[k as usize].unwrap_or(0)] * seed[j];
+            }
+            out[i] = acc;
+        }
+        if let Some(k) = out.iter().position(|v| !v.is_finite()) {
+            let name = self.vars[unknowns[k] as usize].name;
+            let msg = format!("the derivative of {name} is {} at this point", out[k]);
+            return self.fail(F, &msg);
+        }
+        Status::Ok
+    }
+
     // ---- Model Exchange (FMI 2.0 §3.2)
 
     /// Check an array length against the number of states (or event indicators).
@@ -789,7 +915,7 @@ impl<M: Model> Instance<M> {
         self.core.time = t;
         self.core.last_successful_time = t;
         self.core.model.set_time(t);
-        self.stale = true;
+        self.touch();
         Status::Ok
     }
 
@@ -811,7 +937,7 @@ impl<M: Model> Instance<M> {
             return self.fail(F, &msg);
         }
         self.core.model.set_continuous_states(x);
-        self.stale = true;
+        self.touch();
         Status::Ok
     }
 

@@ -134,6 +134,20 @@ pub trait Model: Default + Clone + Serialize + DeserializeOwned + Send + 'static
     /// states. The layer calls it, before a Get or fmi2GetDerivatives, whenever one of them
     /// changed since the last call. Must not allocate.
     fn evaluate(&mut self) {}
+
+    // ---- Directional derivatives (optional, both interfaces).
+
+    /// Does [`Model::jacobian`] provide exact partial derivatives
+    /// (`providesDirectionalDerivative`)?
+    const PROVIDES_DIRECTIONAL_DERIVATIVE: bool = false;
+    /// The dense Jacobian at the current time, states and inputs, row-major: rows are the state
+    /// derivatives (state-vector order) followed by the Real outputs (declaration order),
+    /// columns the continuous states followed by the Real inputs (declaration order).
+    /// `jac.len()` is rows × columns. Called only if `PROVIDES_DIRECTIONAL_DERIVATIVE`; must
+    /// not allocate.
+    fn jacobian(&self, jac: &mut [f64]) {
+        let _ = jac;
+    }
 }
 
 /// An enumeration type: its XML name and its items `(name, description)`; item k has value k+1.

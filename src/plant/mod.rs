@@ -25,6 +25,7 @@
 
 pub mod compensator;
 pub mod integrator;
+pub mod jacobian;
 pub mod kinematics;
 pub mod params;
 pub mod rhs;
@@ -415,6 +416,19 @@ impl Model for KnuckleCylinder {
 
     fn evaluate(&mut self) {
         self.update_outputs();
+    }
+
+    const PROVIDES_DIRECTIONAL_DERIVATIVE: bool = true;
+
+    fn jacobian(&self, jac: &mut [f64]) {
+        let i = &self.inp;
+        let raw = Inputs {
+            u: i.u,
+            p_s: i.p_s,
+            f_ext: i.f_ext,
+            m_ext: i.m_ext,
+        };
+        jacobian::jacobian(&self.c, &self.y, &raw, jac);
     }
 
     fn do_step(&mut self, _t: f64, h: f64, _log: &mut dyn Log) -> Result<(), ModelError> {

@@ -816,8 +816,16 @@ impl Driver {
                             std::ptr::null_mut(),
                         )
                     };
-                    // Not provided (providesDirectionalDerivative=false): always an error.
-                    out(s, Exp::Error, Effect::None)
+                    // Where not provided (providesDirectionalDerivative=false) always an
+                    // error; where provided, d output / d (first variable) for plausible
+                    // arguments (the plant: d x / d u, an input).
+                    let provided = self.fmu.md.co_simulation.provides_directional_derivative;
+                    let exp = if plausible && provided {
+                        Exp::Ok
+                    } else {
+                        Exp::Error
+                    };
+                    out(s, exp, Effect::None)
                 }
                 F::SetRealInputDerivatives | F::GetRealOutputDerivatives => {
                     let vr = [self.vars[0].vr];

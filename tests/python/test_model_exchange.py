@@ -88,3 +88,61 @@ def test_the_continuous_model_keeps_pressures_and_openings_in_range(runs, plant_
         assert me[p].min() >= p_min - 1e3, p
     for u in ["u_cbv_a", "u_cbv_b"]:
         assert me[u].min() >= -1e-6 and me[u].max() <= 1 + 1e-6, u
+
+
+def test_directional_derivatives_match_finite_differences_through_fmpy(plant_fmu):
+    """providesDirectionalDerivative in both elements; the Jacobian of the derivatives w.r.t.
+    the states from fmi2GetDirectionalDerivative against central differences of
+    fmi2GetDerivatives, at a moving state."""
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Model
+
+    md = read_model_description(str(plant_fmu))
+    assert md.modelExchange.providesDirectionalDerivative
+    assert md.coSimulation.providesDirectionalDerivative
+    d = extract(str(plant_fmu))
+    fmu = FMU2Model(guid=md.guid, unzipDirectory=d, modelIdentifier="KnuckleCylinder",
+                    instanceName="jac")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    fmu.newDiscreteStates()
+    fmu.enterContinuousTimeMode()
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu.setReal([vr["u"]], [0.6])
+    x = np.array([0.31, 0.012, 95e5, 42e5, 88e5, 61e5, 0.35, 0.6, 0.45])
+    nominal = np.array([0.1, 0.1, 1e7, 1e7, 1e7, 1e7, 1, 1, 1])
+    states = [vr[s] for s in STATES]
+    ders = [vr[f"der({s})"] for s in STATES]
+
+    import ctypes
+
+    def f(z):
+        z = np.ascontiguousarray(z, dtype=float)
+        dz = np.zeros(len(z))
+        ptr = lambda a: a.ctypes.data_as(ctypes.POINTER(ctypes.c_double))  # noqa: E731
+        fmu.setContinuousStates(ptr(z), len(z))
+        fmu.getDerivatives(ptr(dz), len(z))
+        return dz
+
+    f(x)
+    J = np.array([fmu.getDirectionalDerivative(ders, [s], [1.0]) for s in states]).T
+    fd = np.zeros_like(J)
+    for j in range(9):
+        h = 1e-6 * nominal[j]
+        e = np.zeros(9)
+        e[j] = h
+        fd[:, j] = (f(x + e) - f(x - e)) / (2 * h)
+    scale = np.abs(J * nominal).max(axis=1, keepdims=True)
+    err = np.abs((J - fd) * nominal) / scale
+    print(f"max scaled |J - FD| = {err.max():.2e}")
+    assert err.max() < 1e-5
+    # the structure is the declared one: zero exactly where ModelStructure has no dependency
+    deps = {dv.variable.name: {k.name for k in dv.dependencies} for dv in md.derivatives}
+    for i, dn in enumerate(f"der({s})" for s in STATES):
+        for j, s in enumerate(STATES):
+            if s not in deps[dn]:
+                assert J[i, j] == 0.0, (dn, s)
+    fmu.terminate()
+    fmu.freeInstance()
