@@ -1061,7 +1061,8 @@ pub unsafe fn get_nominals_of_continuous_states<M: Model, const ID: u64>(
     })
 }
 
-/// Export the FMI 2.0 co-simulation C API for a model type. Use once, in the FMU's cdylib crate:
+/// Export the FMI 2.0 C API (co-simulation, and the Model Exchange functions, which answer
+/// fmi2Error unless the model declares continuous states) for a model type. Use once, in the FMU's cdylib crate:
 /// `fmi::export_fmu!(my_models::Thing, include_str!(concat!(env!("OUT_DIR"), "/guid.txt")));`
 #[macro_export]
 macro_rules! export_fmu {

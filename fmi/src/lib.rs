@@ -1,4 +1,6 @@
-//! Generic FMI 2.0 co-simulation layer. A model implements [`Model`] in safe Rust; the
+//! Generic FMI 2.0 layer: co-simulation, and Model Exchange for a model that declares continuous
+//! states (with exact directional derivatives where the model provides them). A model
+//! implements [`Model`] in safe Rust; the
 //! [`export_fmu!`] macro turns it into the C ABI of an FMU; [`describe`] derives its
 //! `modelDescription.xml` and GUID from the same declarations. All `unsafe` of the project lives
 //! in this crate (in `abi.rs`).

@@ -518,3 +518,102 @@ fn step_mode_set_real_refuses_out_of_range_inputs_and_changes_nothing() {
     );
     assert!(msgs.lock().unwrap().is_empty());
 }
+
+/// A one-state Model Exchange toy, y' = u - a y, declared with `der(y)`. `WRONG` selects a broken
+/// declaration: 1 leaves the dependency on u out, 2 names a state that does not exist, 3 names
+/// a parameter as the state.
+#[derive(Clone, Default, Serialize, Deserialize)]
+struct Lag<const WRONG: u8> {
+    u: f64,
+    y: f64,
+    dy: f64,
+    a: f64,
+}
+
+impl<const WRONG: u8> Model for Lag<WRONG> {
+    fn info() -> ModelInfo {
+        ModelInfo {
+            model_name: "Lag",
+            model_identifier: "Lag",
+            description: "First-order lag y' = u - a y",
+            author: "tests",
+            version: "1",
+            default_experiment: (0.0, 1.0, 1e-6, 0.01),
+        }
+    }
+    fn units() -> fmi::Units {
+        vec![fmi::md::Unit::si("m", [0, 1, 0, 0, 0, 0, 0, 0])]
+    }
+    fn variables() -> Vec<Var<Self>> {
+        let mut v = fmi::variables![Lag<WRONG>;
+            real u: input, "m", "input" => u;
+            real y: output, "m", nominal 0.5, depends(y), "state" => y;
+            real a: parameter, "m", min 0.0, "rate" => a;
+            real der(y): local, "m", depends(u, y), "its derivative" => dy;
+        ];
+        match WRONG {
+            1 => v[3].depends_on = &["y"],       // u left out
+            2 => v[3].derivative_of = Some("z"), // no such state
+            3 => v[3].derivative_of = Some("a"), // a parameter
+            _ => {}
+        }
+        v
+    }
+    fn initialize(&mut self, _t0: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
+        self.a = 2.0;
+        self.evaluate();
+        Ok(())
+    }
+    fn do_step(&mut self, _t: f64, h: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
+        self.y += h * self.dy;
+        self.evaluate();
+        Ok(())
+    }
+    fn get_continuous_states(&self, x: &mut [f64]) {
+        x[0] = self.y;
+    }
+    fn set_continuous_states(&mut self, x: &[f64]) {
+        self.y = x[0];
+    }
+    fn evaluate(&mut self) {
+        self.dy = self.u - self.a * self.y;
+    }
+}
+
+#[test]
+fn model_exchange_declarations_derive_and_are_checked() {
+    let md = fmi::model_description::<Lag<0>>("").unwrap();
+    assert!(md.model_exchange.is_some());
+    let der = md.variable("der(y)").unwrap();
+    match &der.kind {
+        fmi::md::VariableKind::Real(r) => assert_eq!(r.derivative, Some(2)),
+        _ => panic!("der(y) is not Real"),
+    }
+    let d = &md.model_structure.derivatives.as_ref().unwrap().unknowns;
+    assert_eq!(
+        (d[0].index, d[0].dependencies.clone()),
+        (4, Some(vec![1, 2]))
+    );
+    let points = [vec![0.3], vec![-1.0]];
+    fmi::conformance::states_are_the_declared_variables::<Lag<0>>(&points).unwrap();
+    fmi::conformance::dependencies_are_exact(Lag::<0>::default(), &points).unwrap();
+    // a dependency left out is found by the perturbation check
+    let e = fmi::conformance::dependencies_are_exact(Lag::<1>::default(), &points).unwrap_err();
+    assert!(e.contains("der(y) changes with u"), "{e}");
+    // a derivative of something that is not a state is refused at build time
+    let e = fmi::model_description::<Lag<2>>("").unwrap_err();
+    assert!(e.0.contains("unknown variable z"), "{}", e.0);
+    let e = fmi::model_description::<Lag<3>>("").unwrap_err();
+    assert!(e.0.contains("cannot be a continuous state"), "{}", e.0);
+    // the co-simulation-only toy offers no Model Exchange
+    assert!(fmi::model_description::<Toy>("")
+        .unwrap()
+        .model_exchange
+        .is_none());
+    assert!(!Instance::<Toy>::supports(
+        fmi::state::Interface::ModelExchange
+    ));
+    assert!(Instance::<Lag<0>>::supports(
+        fmi::state::Interface::ModelExchange
+    ));
+}

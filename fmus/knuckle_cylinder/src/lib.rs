@@ -1,5 +1,5 @@
 //! The KnuckleCylinder FMU: the model `knuckle::plant::KnuckleCylinder` exported through the generic FMI 2.0
-//! co-simulation layer. The GUID is the fingerprint of the model description derived from the
+//! layer, as co-simulation and Model Exchange from the same binary. The GUID is the fingerprint of the model description derived from the
 //! model's declarations by `build.rs`.
 
 /// The model description this binary was built with (the packager writes the same text).
