@@ -5,7 +5,7 @@ use crate::logging::num;
 use crate::logging::{category_index, escape, CATEGORIES};
 use crate::model::{Access, LogLevel, Model, ModelError, Phase, Var};
 use crate::snapshot::{self, Core, Snapshot};
-use crate::state::{Func, MachineState};
+use crate::state::{Func, Interface, MachineState};
 use std::ffi::CString;
 
 /// `fmi2Status`.
@@ -78,9 +78,31 @@ impl Kind {
     }
 }
 
+/// What fmi2NewDiscreteStates reports (`fmi2EventInfo`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EventInfo {
+    pub new_discrete_states_needed: bool,
+    pub terminate_simulation: bool,
+    pub nominals_of_continuous_states_changed: bool,
+    pub values_of_continuous_states_changed: bool,
+    /// The next time event, if any.
+    pub next_event_time: Option<f64>,
+}
+
 /// One FMU instance.
 pub struct Instance<M: Model> {
     pub(crate) name: String,
+    interface: Interface,
+    /// Model Exchange: (state, derivative) value references, in state-vector order.
+    states: Vec<(usize, usize)>,
+    /// Model Exchange: time, inputs or states changed since the last `Model::evaluate`.
+    stale: bool,
+    /// Directional derivatives: the Jacobian of the model (rows, columns) and whether it is
+    /// that of the current time, states and inputs; row and column of each value reference.
+    jac: Vec<f64>,
+    jac_valid: bool,
+    jac_row: Vec<Option<usize>>,
+    jac_col: Vec<Option<usize>>,
     guid: &'static str,
     sink: Box<dyn Sink>,
     logging_on: bool,
@@ -95,6 +117,37 @@ pub struct Instance<M: Model> {
     pub(crate) strings: Vec<CString>,
     /// Addresses of the FMU states this instance allocated and has not freed (see `abi.rs`).
     pub(crate) owned_states: Vec<usize>,
+}
+
+/// Rows and columns of [`Model::jacobian`] by value reference: rows are the state derivatives
+/// (state-vector order) then the Real outputs, columns the states then the Real inputs.
+fn jacobian_layout<M>(
+    vars: &[Var<M>],
+    states: &[(usize, usize)],
+) -> (Vec<Option<usize>>, Vec<Option<usize>>) {
+    use crate::model::Causality;
+    let real = |v: &Var<M>| matches!(v.access, Access::Real(..));
+    let mut row = vec![None; vars.len()];
+    let mut col = vec![None; vars.len()];
+    for (k, &(s, d)) in states.iter().enumerate() {
+        row[d] = Some(k);
+        col[s] = Some(k);
+    }
+    let outputs = vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Output && real(v));
+    for (n, (i, _)) in outputs.enumerate() {
+        row[i] = Some(states.len() + n);
+    }
+    let inputs = vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Input && real(v));
+    for (n, (i, _)) in inputs.enumerate() {
+        col[i] = Some(states.len() + n);
+    }
+    (row, col)
 }
 
 /// Adapter that lets a model hook log through the instance's sink.
@@ -119,16 +172,45 @@ impl crate::model::Log for HookLog<'_> {
 }
 
 impl<M: Model> Instance<M> {
-    /// A new instance in state `instantiated`. `guid` is the one compiled into the binary.
+    /// A new co-simulation instance in state `instantiated`. `guid` is the one compiled into
+    /// the binary.
     pub fn new(name: &str, guid: &'static str, logging_on: bool, sink: Box<dyn Sink>) -> Self {
+        Self::new_for(Interface::CoSimulation, name, guid, logging_on, sink)
+    }
+
+    /// A new instance of the given interface type. Model Exchange needs a model that declares
+    /// continuous states ([`Instance::supports`]).
+    pub fn new_for(
+        interface: Interface,
+        name: &str,
+        guid: &'static str,
+        logging_on: bool,
+        sink: Box<dyn Sink>,
+    ) -> Self {
+        let vars = M::variables();
+        let states = crate::model::state_table(&vars);
+        let (jac_row, jac_col) = jacobian_layout(&vars, &states);
+        let rows = jac_row.iter().flatten().count();
+        let cols = jac_col.iter().flatten().count();
         Instance {
             name: name.to_string(),
+            interface,
+            states,
+            stale: true,
+            jac: if M::PROVIDES_DIRECTIONAL_DERIVATIVE {
+                vec![0.0; rows * cols]
+            } else {
+                Vec::new()
+            },
+            jac_valid: false,
+            jac_row,
+            jac_col,
             guid,
             sink,
             logging_on,
             enabled: [true; CATEGORIES.len()],
             core: Core::new(),
-            vars: M::variables(),
+            vars,
             preview: None,
             dirty: true,
             strings: Vec::new(),
@@ -138,6 +220,22 @@ impl<M: Model> Instance<M> {
 
     pub fn guid(&self) -> &'static str {
         self.guid
+    }
+
+    /// Does model `M` offer this interface type? Co-simulation always; Model Exchange when it
+    /// declares continuous states.
+    pub fn supports(interface: Interface) -> bool {
+        interface == Interface::CoSimulation
+            || !crate::model::state_table(&M::variables()).is_empty()
+    }
+
+    pub fn interface(&self) -> Interface {
+        self.interface
+    }
+
+    /// Number of continuous states (Model Exchange).
+    pub fn number_of_states(&self) -> usize {
+        self.states.len()
     }
 
     pub fn state(&self) -> MachineState {
@@ -192,7 +290,7 @@ impl<M: Model> Instance<M> {
 
     /// Check the calling sequence: `Err(status)` (already logged) if `f` is not allowed now.
     pub fn check(&mut self, f: Func, name: &str) -> Result<(), Status> {
-        if f.allowed_in(self.core.state) {
+        if f.allowed(self.interface, self.core.state) {
             Ok(())
         } else {
             let state = self.core.state.name();
@@ -297,7 +395,11 @@ impl<M: Model> Instance<M> {
         };
         match self.core.model.initialize(t0, &mut log) {
             Ok(()) => {
-                self.core.state = MachineState::StepComplete;
+                self.core.state = match self.interface {
+                    Interface::CoSimulation => MachineState::StepComplete,
+                    Interface::ModelExchange => MachineState::EventMode,
+                };
+                self.touch();
                 self.core.initialized = true;
                 self.core.time = t0;
                 self.core.last_successful_time = t0;
@@ -326,6 +428,7 @@ impl<M: Model> Instance<M> {
         self.core = Core::new();
         self.preview = None;
         self.dirty = true;
+        self.touch();
         self.strings.clear();
         self.log(
             Status::Ok,
@@ -369,21 +472,7 @@ impl<M: Model> Instance<M> {
                 return s;
             }
         }
-        if self.core.state == MachineState::InitializationMode
-            && (self.dirty || self.preview.is_none())
-        {
-            let mut p = self.core.model.clone();
-            p.calculate();
-            let mut quiet = crate::model::NoLog;
-            // An invalid parameter is reported by fmi2ExitInitializationMode; until then Get
-            // shows the values as set, with calculated parameters updated.
-            if p.initialize(self.core.start_time, &mut quiet).is_err() {
-                p = self.core.model.clone();
-                p.calculate();
-            }
-            self.preview = Some(p);
-            self.dirty = false;
-        }
+        self.refresh();
         let m = match (&self.preview, self.core.state) {
             (Some(p), MachineState::InitializationMode) => p,
             _ => &self.core.model,
@@ -400,10 +489,62 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
+    /// Bring what Get reads up to date: in initialization mode the preview (a copy initialized
+    /// with the current values), in the Model Exchange modes the model evaluated at the current
+    /// time, inputs and states. Allocates only for the preview.
+    fn refresh(&mut self) {
+        if self.core.state == MachineState::InitializationMode
+            && (self.dirty || self.preview.is_none())
+        {
+            let mut p = self.core.model.clone();
+            p.calculate();
+            let mut quiet = crate::model::NoLog;
+            // An invalid parameter is reported by fmi2ExitInitializationMode; until then Get
+            // shows the values as set, with calculated parameters updated.
+            if p.initialize(self.core.start_time, &mut quiet).is_err() {
+                p = self.core.model.clone();
+                p.calculate();
+            } else if self.interface == Interface::ModelExchange {
+                p.evaluate();
+            }
+            self.preview = Some(p);
+            self.dirty = false;
+        }
+        if self.interface == Interface::ModelExchange
+            && self.stale
+            && self.core.initialized
+            && self.core.state != MachineState::InitializationMode
+        {
+            if self.dirty {
+                self.core.model.calculate();
+                self.dirty = false;
+            }
+            self.core.model.evaluate();
+            self.stale = false;
+        }
+    }
+
+    /// The model as Get sees it (after [`Instance::refresh`]).
+    fn view(&self) -> &M {
+        match (&self.preview, self.core.state) {
+            (Some(p), MachineState::InitializationMode) => p,
+            _ => &self.core.model,
+        }
+    }
+
     /// Get without allocation on the hot path: Real values into a slice.
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Status {
         const F: &str = "fmi2GetReal";
-        if self.core.state == MachineState::StepComplete {
+        if matches!(
+            self.core.state,
+            MachineState::EventMode | MachineState::ContinuousTimeMode
+        ) {
+            self.refresh();
+        }
+        if matches!(
+            self.core.state,
+            MachineState::StepComplete | MachineState::EventMode | MachineState::ContinuousTimeMode
+        ) {
             // Fast path (every communication step): no preview, no allocation.
             for (k, &vr) in vrs.iter().enumerate() {
                 match self.vars.get(vr as usize).map(|v| &v.access) {
@@ -429,6 +570,7 @@ impl<M: Model> Instance<M> {
         match self.core.state {
             MachineState::Instantiated => Phase::Instantiated,
             MachineState::InitializationMode => Phase::Initialization,
+            MachineState::ContinuousTimeMode => Phase::ContinuousTime,
             _ => Phase::Step,
         }
     }
@@ -498,19 +640,26 @@ impl<M: Model> Instance<M> {
         }
         if !vrs.is_empty() {
             self.dirty = true;
+            self.touch();
         }
         Status::Ok
     }
 
     /// Set Real values; the hot path of every communication step.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
-        if self.core.state == MachineState::StepComplete {
-            // Fast path: inputs only, checked one by one before any change.
+        if matches!(
+            self.core.state,
+            MachineState::StepComplete | MachineState::EventMode | MachineState::ContinuousTimeMode
+        ) {
+            // Fast path: inputs only (in continuous-time mode continuous ones), checked one by
+            // one before any change.
+            let ctm = self.core.state == MachineState::ContinuousTimeMode;
             let ok = vrs.iter().zip(values).all(|(&vr, x)| {
                 x.is_finite()
                     && self.vars.get(vr as usize).is_some_and(|v| {
                         v.causality == crate::model::Causality::Input
                             && matches!(v.access, Access::Real(..))
+                            && (!ctm || v.variability == crate::model::Variability::Continuous)
                             && v.in_range(*x)
                     })
             });
@@ -519,6 +668,9 @@ impl<M: Model> Instance<M> {
                     if let Access::Real(_, s) = &self.vars[vr as usize].access {
                         s(&mut self.core.model, x);
                     }
+                }
+                if !vrs.is_empty() {
+                    self.touch();
                 }
                 return Status::Ok;
             }
@@ -578,6 +730,7 @@ impl<M: Model> Instance<M> {
             Ok(()) => {
                 self.core.time = t + h;
                 self.core.last_successful_time = t + h;
+                self.jac_valid = false;
                 Status::Ok
             }
             Err(ModelError::Discard(m)) => {
@@ -608,10 +761,33 @@ impl<M: Model> Instance<M> {
         if !s.belongs_to(self.guid) {
             return self.fail(F, "the FMU state was not created by this model");
         }
+        if let Err(e) = self.state_fits(s.core.state) {
+            return self.fail(F, &e);
+        }
         self.core = s.core.clone();
         self.preview = None;
         self.dirty = true;
+        self.touch();
         Status::Ok
+    }
+
+    /// Can an instance of this interface type be in `state`? (An FMU state taken by a
+    /// co-simulation instance in stepComplete cannot be restored into a Model Exchange one.)
+    fn state_fits(&self, state: MachineState) -> Result<(), String> {
+        use MachineState::*;
+        let fits = match self.interface {
+            Interface::CoSimulation => !matches!(state, EventMode | ContinuousTimeMode),
+            Interface::ModelExchange => !matches!(state, StepComplete | StepFailed | StepCanceled),
+        };
+        if fits {
+            Ok(())
+        } else {
+            Err(format!(
+                "the FMU state is in state {}, which a {} instance does not have",
+                state.name(),
+                self.interface.name()
+            ))
+        }
     }
 
     /// fmi2SerializeFMUstate of a snapshot.
@@ -640,6 +816,232 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// Time, inputs, states or parameters changed: outputs, derivatives (Model Exchange) and
+    /// the Jacobian must be recomputed before they are read.
+    fn touch(&mut self) {
+        self.stale = true;
+        self.jac_valid = false;
+    }
+
+    /// fmi2GetDirectionalDerivative: `out = J[unknowns, knowns] · seed` with the model's exact
+    /// Jacobian at the current time, states and inputs (in both interfaces; in co-simulation
+    /// the state is the one at the last communication point). Unknowns are state derivatives
+    /// and Real outputs, knowns continuous states and Real inputs.
+    pub fn get_directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Status {
+        const F: &str = "fmi2GetDirectionalDerivative";
+        if let Err(s) = self.check(Func::GetDirectionalDerivative, F) {
+            return s;
+        }
+        if !M::PROVIDES_DIRECTIONAL_DERIVATIVE {
+            return self.fail(
+                F,
+                "directional derivatives are not provided (providesDirectionalDerivative=false)",
+            );
+        }
+        for &vr in unknowns {
+            if self.jac_row.get(vr as usize).copied().flatten().is_none() {
+                let what = self.vars.get(vr as usize).map_or("unknown", |v| v.name);
+                let msg = format!(
+                    "vUnknown_ref {vr} ({what}) is neither a state derivative nor a Real output"
+                );
+                return self.fail(F, &msg);
+            }
+        }
+        for &vr in knowns {
+            if self.jac_col.get(vr as usize).copied().flatten().is_none() {
+                let what = self.vars.get(vr as usize).map_or("unknown", |v| v.name);
+                let msg = format!(
+                    "vKnown_ref {vr} ({what}) is neither a continuous state nor a Real input"
+                );
+                return self.fail(F, &msg);
+            }
+        }
+        if let Some(k) = seed.iter().position(|v| !v.is_finite()) {
+            return self.fail(F, &format!("dvKnown[{k}] = {} is not finite", seed[k]));
+        }
+        self.refresh();
+        let in_init = self.core.state == MachineState::InitializationMode;
+        if in_init || !self.jac_valid {
+            let m = match (&self.preview, in_init) {
+                (Some(p), true) => p,
+                _ => &self.core.model,
+            };
+            m.jacobian(&mut self.jac);
+            self.jac_valid = !in_init;
+        }
+        let cols = self.jac_col.iter().flatten().count();
+        for (i, &u) in unknowns.iter().enumerate() {
+            let r = self.jac_row[u as usize].unwrap_or(0);
+            let mut acc = 0.0;
+            for (j, &k) in knowns.iter().enumerate() {
+                acc += self.jac[r * cols + self.jac_col[k as usize].unwrap_or(0)] * seed[j];
+            }
+            out[i] = acc;
+        }
+        if let Some(k) = out.iter().position(|v| !v.is_finite()) {
+            let name = self.vars[unknowns[k] as usize].name;
+            let msg = format!("the derivative of {name} is {} at this point", out[k]);
+            return self.fail(F, &msg);
+        }
+        Status::Ok
+    }
+
+    // ---- Model Exchange (FMI 2.0 §3.2)
+
+    /// Check an array length against the number of states (or event indicators).
+    fn check_len(&mut self, func: &str, what: &str, n: usize, want: usize) -> Result<(), Status> {
+        if n == want {
+            Ok(())
+        } else {
+            Err(self.fail(func, &format!("{what} = {n}, but the model has {want}")))
+        }
+    }
+
+    /// fmi2SetTime.
+    pub fn set_time(&mut self, t: f64) -> Status {
+        const F: &str = "fmi2SetTime";
+        if let Err(s) = self.check(Func::SetTime, F) {
+            return s;
+        }
+        if !t.is_finite() {
+            return self.fail(F, &format!("time {t} is not finite"));
+        }
+        self.core.time = t;
+        self.core.last_successful_time = t;
+        self.core.model.set_time(t);
+        self.touch();
+        Status::Ok
+    }
+
+    /// fmi2SetContinuousStates: every value must be finite; on a problem nothing is changed.
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Status {
+        const F: &str = "fmi2SetContinuousStates";
+        if let Err(s) = self.check(Func::SetContinuousStates, F) {
+            return s;
+        }
+        if let Err(s) = self.check_len(F, "nx", x.len(), self.states.len()) {
+            return s;
+        }
+        if let Some(k) = x.iter().position(|v| !v.is_finite()) {
+            let name = self.vars[self.states[k].0].name;
+            let msg = format!(
+                "state {k} ({name}) = {} is not finite; nothing was set",
+                x[k]
+            );
+            return self.fail(F, &msg);
+        }
+        self.core.model.set_continuous_states(x);
+        self.touch();
+        Status::Ok
+    }
+
+    /// fmi2GetContinuousStates (in initialization mode: the initial states).
+    pub fn get_continuous_states(&mut self, x: &mut [f64]) -> Status {
+        const F: &str = "fmi2GetContinuousStates";
+        if let Err(s) = self.check(Func::GetContinuousStates, F) {
+            return s;
+        }
+        if let Err(s) = self.check_len(F, "nx", x.len(), self.states.len()) {
+            return s;
+        }
+        self.refresh();
+        self.view().get_continuous_states(x);
+        Status::Ok
+    }
+
+    /// fmi2GetDerivatives: the declared derivative variables, evaluated at the current time,
+    /// inputs and states. A non-finite derivative answers fmi2Discard (FMI 2.0 §2.1.3: the
+    /// integrator should retry with a smaller step).
+    pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Status {
+        const F: &str = "fmi2GetDerivatives";
+        if let Err(s) = self.check(Func::GetDerivatives, F) {
+            return s;
+        }
+        if let Err(s) = self.check_len(F, "nx", dx.len(), self.states.len()) {
+            return s;
+        }
+        self.refresh();
+        let m = self.view();
+        for (k, &(_, d)) in self.states.iter().enumerate() {
+            if let Access::Real(get, _) = &self.vars[d].access {
+                dx[k] = get(m);
+            }
+        }
+        if let Some(k) = dx.iter().position(|v| !v.is_finite()) {
+            let name = self.vars[self.states[k].1].name;
+            let msg = format!(
+                "{name} = {} at t = {} s: the model is not defined at this state",
+                dx[k],
+                num(self.core.time)
+            );
+            return self.discard(F, &msg);
+        }
+        Status::Ok
+    }
+
+    /// fmi2GetEventIndicators: the model has none (numberOfEventIndicators = 0).
+    pub fn get_event_indicators(&mut self, z: &mut [f64]) -> Status {
+        const F: &str = "fmi2GetEventIndicators";
+        if let Err(s) = self.check(Func::GetEventIndicators, F) {
+            return s;
+        }
+        if let Err(s) = self.check_len(F, "ni", z.len(), 0) {
+            return s;
+        }
+        Status::Ok
+    }
+
+    /// fmi2GetNominalsOfContinuousStates: the declared `nominal` of each state (1 if none).
+    pub fn get_nominals(&mut self, x: &mut [f64]) -> Status {
+        const F: &str = "fmi2GetNominalsOfContinuousStates";
+        if let Err(s) = self.check(Func::GetNominalsOfContinuousStates, F) {
+            return s;
+        }
+        if let Err(s) = self.check_len(F, "nx", x.len(), self.states.len()) {
+            return s;
+        }
+        for (k, &(st, _)) in self.states.iter().enumerate() {
+            x[k] = self.vars[st].nominal.unwrap_or(1.0);
+        }
+        Status::Ok
+    }
+
+    /// fmi2EnterEventMode.
+    pub fn enter_event_mode(&mut self) -> Status {
+        if let Err(s) = self.check(Func::EnterEventMode, "fmi2EnterEventMode") {
+            return s;
+        }
+        self.core.state = MachineState::EventMode;
+        Status::Ok
+    }
+
+    /// fmi2NewDiscreteStates: the model has no discrete states and no time events.
+    pub fn new_discrete_states(&mut self) -> Result<EventInfo, Status> {
+        self.check(Func::NewDiscreteStates, "fmi2NewDiscreteStates")?;
+        Ok(EventInfo::default())
+    }
+
+    /// fmi2EnterContinuousTimeMode.
+    pub fn enter_continuous_time_mode(&mut self) -> Status {
+        if let Err(s) = self.check(Func::EnterContinuousTimeMode, "fmi2EnterContinuousTimeMode") {
+            return s;
+        }
+        self.core.state = MachineState::ContinuousTimeMode;
+        Status::Ok
+    }
+
+    /// fmi2CompletedIntegratorStep: `(enterEventMode, terminateSimulation)`, never requested.
+    pub fn completed_integrator_step(&mut self) -> Result<(bool, bool), Status> {
+        self.check(Func::CompletedIntegratorStep, "fmi2CompletedIntegratorStep")?;
+        Ok((false, false))
+    }
+
     /// A decoded state is used only if it is one this FMU could have reached: finite times, every
     /// declared variable finite and within its declared range, and the model's own checks.
     fn check_restored(&self, core: &mut Core<M>) -> Result<(), String> {
@@ -660,6 +1062,8 @@ impl<M: Model> Instance<M> {
                 ));
             }
         }
+        self.state_fits(core.state)
+            .map_err(|e| format!("serialized FMU state: {e}"))?;
         let initialized = !matches!(
             core.state,
             MachineState::Instantiated | MachineState::InitializationMode

@@ -344,6 +344,9 @@ impl Driver {
                 let wrong_guid = format!("{}x", fmu.guid());
                 match k {
                     3 => a.guid = Some(&wrong_guid),
+                    // Model Exchange where the FMU offers only co-simulation, else a type
+                    // that does not exist
+                    4 if fmu.has_model_exchange() => a.fmu_type = 7,
                     4 => a.fmu_type = MODEL_EXCHANGE,
                     _ => a.name = Some(""),
                 }
@@ -813,8 +816,16 @@ impl Driver {
                             std::ptr::null_mut(),
                         )
                     };
-                    // Not provided (providesDirectionalDerivative=false): always an error.
-                    out(s, Exp::Error, Effect::None)
+                    // Where not provided (providesDirectionalDerivative=false) always an
+                    // error; where provided, d output / d (first variable) for plausible
+                    // arguments (the plant: d x / d u, an input).
+                    let provided = self.fmu.md.co_simulation.provides_directional_derivative;
+                    let exp = if plausible && provided {
+                        Exp::Ok
+                    } else {
+                        Exp::Error
+                    };
+                    out(s, exp, Effect::None)
                 }
                 F::SetRealInputDerivatives | F::GetRealOutputDerivatives => {
                     let vr = [self.vars[0].vr];
