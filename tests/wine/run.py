@@ -4,7 +4,7 @@
 Both binaries are driven by the same small C master (tests/wine/master.c), compiled natively with
 gcc (dlopen of the .so) and with mingw-w64 for Windows (LoadLibrary of the .dll, run by Wine):
 
-  0. the DLLs as shipped: they export exactly the FMI 2.0 co-simulation functions, import only
+  0. the DLLs as shipped: they export exactly the FMI 2.0 functions, import only
      Windows system DLLs (no libgcc_s / libwinpthread to ship), carry no time stamp and no
      symbol table, and contain the GUID of the packed modelDescription.xml;
   a. the lifecycle (instantiate/setup/init/step/terminate/free) with a logger, and refusals
@@ -60,6 +60,15 @@ FMI2_CS_FUNCTIONS = {
     "fmi2DoStep", "fmi2CancelStep", "fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetIntegerStatus",
     "fmi2GetBooleanStatus", "fmi2GetStringStatus",
 }
+# The Model Exchange functions: every binary of the layer exports them (a co-simulation-only
+# model answers fmi2Instantiate(fmi2ModelExchange) with NULL and a message).
+FMI2_ME_FUNCTIONS = {
+    "fmi2EnterEventMode", "fmi2NewDiscreteStates", "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep", "fmi2SetTime", "fmi2SetContinuousStates",
+    "fmi2GetDerivatives", "fmi2GetEventIndicators", "fmi2GetContinuousStates",
+    "fmi2GetNominalsOfContinuousStates",
+}
+FMI2_FUNCTIONS = FMI2_CS_FUNCTIONS | FMI2_ME_FUNCTIONS
 # DLLs that every Windows (10 and later) has in System32; the FMU must not need anything else.
 SYSTEM_DLLS = {
     "kernel32.dll", "ntdll.dll", "msvcrt.dll", "userenv.dll", "ws2_32.dll", "advapi32.dll",
@@ -220,10 +229,10 @@ def check_dll(f: Fmu, objdump: str) -> None:
     exports = set(re.findall(r"^\s*\[\s*\d+\]\s+(\S+)$", p.split("Ordinal/Name Pointer")[-1]
                              if "Ordinal/Name Pointer" in p else p, re.M))
     exports = {e for e in exports if not e.startswith("+")}
-    check(exports == FMI2_CS_FUNCTIONS,
-          f"exports exactly the {len(FMI2_CS_FUNCTIONS)} FMI 2.0 co-simulation functions "
-          f"({len(exports)} exported; extra {sorted(exports - FMI2_CS_FUNCTIONS)}, "
-          f"missing {sorted(FMI2_CS_FUNCTIONS - exports)})")
+    check(exports == FMI2_FUNCTIONS,
+          f"exports exactly the {len(FMI2_FUNCTIONS)} FMI 2.0 functions (co-simulation and model "
+          f"exchange) ({len(exports)} exported; extra {sorted(exports - FMI2_FUNCTIONS)}, "
+          f"missing {sorted(FMI2_FUNCTIONS - exports)})")
     imports = [m.lower() for m in re.findall(r"DLL Name: (\S+)", p)]
     foreign = [d for d in imports if d not in SYSTEM_DLLS and not d.startswith("api-ms-win-")]
     check(not foreign, f"imports only Windows system DLLs: {', '.join(imports)}"
