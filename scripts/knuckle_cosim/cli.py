@@ -131,6 +131,17 @@ def build_parser():
                         description=studies.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     studies.add_arguments(st)
     st.set_defaults(func=studies.run)
+
+    from . import linearize, me_loop
+
+    li = sub.add_parser("linearize", parents=[common], help="A, B, C, D of the plant, its modes and Bode plots",
+                        description=linearize.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    linearize.add_arguments(li)
+    li.set_defaults(func=lambda a: linearize.run(a) and 0)
+    me = sub.add_parser("me-loop", parents=[common], help="the closed loop with the plant in Model Exchange (solve_ivp)",
+                        description=me_loop.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    me_loop.add_arguments(me)
+    me.set_defaults(func=lambda a: me_loop.run(a) and 0)
     return ap
 
 

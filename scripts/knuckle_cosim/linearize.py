@@ -1,6 +1,6 @@
 """Linear models of the KnuckleCylinder plant from its exact directional derivatives.
 
-``python -m knuckle_cosim.linearize [--out DIR]``
+``python -m knuckle_cosim linearize [--out DIR]``
 
 At operating points along the stroke the plant's co-simulation interface is stopped at a
 communication point and asked for the Jacobian with fmi2GetDirectionalDerivative (one column
@@ -178,11 +178,18 @@ def hand_estimate(m: LinearModel, params):
     return np.sqrt(_h_at(m, p) ** 2 * k / I_K) / (2 * np.pi)
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python -m knuckle_cosim.linearize", description=__doc__.split("\n\n")[0])
+def add_arguments(ap):
     ap.add_argument("--out", type=Path, default=RESULTS / "linearization")
     ap.add_argument("--fmu", type=Path, default=PLANT_FMU)
-    a = ap.parse_args(argv)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m knuckle_cosim linearize", description=__doc__.split("\n\n")[0])
+    add_arguments(ap)
+    return run(ap.parse_args(argv))
+
+
+def run(a):
     a.out.mkdir(parents=True, exist_ok=True)
     from fmpy import read_model_description
 

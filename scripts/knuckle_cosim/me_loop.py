@@ -1,7 +1,7 @@
 """Closed loop with the plant as Model Exchange, integrated by scipy's ``solve_ivp`` (BDF, with the
 FMU's exact Jacobian), against the same loop with the plant in co-simulation.
 
-``python -m knuckle_cosim.me_loop [--t-end 60] [--h 0.01]``   (needs scipy)
+``python -m knuckle_cosim me-loop [--t-end 60] [--h 0.01]``   (needs scipy)
 
 Both loops are Gauss-Seidel with the controller first, at communication step h: the controller
 (co-simulation) samples x(t) and issues u, held over [t, t+h). In the ME loop the master puts the
@@ -166,19 +166,26 @@ def run_me(t_end: float, h: float, rtol: float = 1e-6, law: str = "fixed") -> Lo
     return LoopResult(t, xs, es, wall, stats)
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python -m knuckle_cosim.me_loop", description=__doc__.split("\n\n")[0])
+def add_arguments(ap):
     ap.add_argument("--t-end", type=float, default=60.0)
     ap.add_argument("--h", type=float, default=0.01)
     ap.add_argument("--rtol", type=float, default=1e-6)
     ap.add_argument("--law", choices=LAWS, default="fixed")
-    a = ap.parse_args(argv)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m knuckle_cosim me-loop", description=__doc__.split("\n\n")[0])
+    add_arguments(ap)
+    return run(ap.parse_args(argv))
+
+
+def run(a):
     cs = run_cs(a.t_end, a.h, a.law)
     me = run_me(a.t_end, a.h, a.rtol, a.law)
     t0 = min(10.0, a.t_end / 2)
     r_cs, r_me = cs.rms(t0), me.rms(t0)
     print(f"closed loop ({a.law}) {a.t_end} s at h = {a.h} s: RMS e over {t0}-{a.t_end} s CS {r_cs * 1e3:.4f} mm, "
-          f"ME/BDF {r_me * 1e3:.4f} mm ({100 * (r_me / r_cs - 1):+.3f} %); max |x_ME - x_CS| "
+          f"ME/BDF {r_me * 1e3:.4f} mm ({f'{100 * (r_me / r_cs - 1):+.3f} %' if r_cs > 0 else 'no error yet'}); max |x_ME - x_CS| "
           f"{np.abs(me.x - cs.x).max():.3g} m")
     s = me.stats
     print(f"ME: {s['intervals']} solve_ivp calls, {s['nfev']} right-hand sides, {s['njev']} Jacobians, "

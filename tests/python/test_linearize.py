@@ -1,4 +1,4 @@
-"""The linearization tool (python -m knuckle_cosim.linearize): A, B, C, D of the plant from its
+"""The linearization tool (python -m knuckle_cosim linearize): A, B, C, D of the plant from its
 exact directional derivatives, checked against physics: the holding mode is the oil stiffness
 of the trapped chambers against the boom inertia, and the open-loop ringing after a step is a
 lightly damped mode of the linear model at that stroke."""
