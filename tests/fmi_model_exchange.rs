@@ -540,3 +540,41 @@ fn directional_derivatives_are_the_exact_jacobian_in_both_interfaces() {
     let (s, _) = dir_der(&c, &["u"], &["x"], &[1.0]);
     c.expect(s, ERROR, "fmi2GetDirectionalDerivative", &["not provided"]);
 }
+
+/// Co-simulation reads of the state derivatives are current at every communication point,
+/// although a step refreshes only the outputs: der(x) is the velocity output v, and der(p_A)
+/// equals what the model's own right-hand side gives for the same state and inputs.
+#[test]
+fn co_simulation_reads_current_derivatives_after_each_step() {
+    let p = plant();
+    let i = Inst::initialized(p, "cs derivatives", &[]);
+    let (u, dx, v) = (p.vr("u"), p.vr("der(x)"), p.vr("v"));
+    let mut moved = false;
+    for k in 0..400 {
+        let cmd = if k < 200 { -0.5 } else { 0.4 };
+        i.ok(i.set_real(&[u], &[cmd]), "fmi2SetReal(u)");
+        i.ok(i.do_step(k as f64 * 1e-3, 1e-3), "fmi2DoStep");
+        if k % 50 == 49 {
+            let (s, y) = i.get_real(&[dx, v]);
+            i.ok(s, "fmi2GetReal(der(x), v)");
+            assert_eq!(y[0], y[1], "der(x) = v at step {k}");
+            moved |= y[1].abs() > 1e-4;
+        }
+    }
+    assert!(moved, "the plant did not move");
+    // der(p_A) against the right-hand side of the model built from the FMU's own state values.
+    let names = STATES.map(|n| p.vr(n));
+    let (s, y) = i.get_real(&names);
+    i.ok(s, "fmi2GetReal(states)");
+    let mut m = direct_model();
+    m.inp.u = 0.4;
+    let mut st = [0.0; NX];
+    st.copy_from_slice(&y);
+    m.set_state(st);
+    let (fmu, direct) = (i.real("der(p_A)"), m.der.p_a2);
+    assert!(direct.abs() > 1.0, "p_A is changing: {direct}");
+    assert!(
+        (fmu - direct).abs() <= 1e-9 * direct.abs(),
+        "{fmu} vs {direct}"
+    );
+}

@@ -473,6 +473,7 @@ impl<M: Model> Instance<M> {
             }
         }
         self.refresh();
+        self.refresh_derivatives_for(vrs);
         let m = match (&self.preview, self.core.state) {
             (Some(p), MachineState::InitializationMode) => p,
             _ => &self.core.model,
@@ -504,7 +505,7 @@ impl<M: Model> Instance<M> {
             if p.initialize(self.core.start_time, &mut quiet).is_err() {
                 p = self.core.model.clone();
                 p.calculate();
-            } else if self.interface == Interface::ModelExchange {
+            } else {
                 p.evaluate();
             }
             self.preview = Some(p);
@@ -519,6 +520,24 @@ impl<M: Model> Instance<M> {
                 self.core.model.calculate();
                 self.dirty = false;
             }
+            self.core.model.evaluate();
+            self.stale = false;
+        }
+    }
+
+    /// Co-simulation: a state derivative is brought up to date only when one is read (after a
+    /// step the model refreshes its outputs, not its derivatives, which keeps fmi2DoStep as cheap
+    /// as before Model Exchange existed).
+    fn refresh_derivatives_for(&mut self, vrs: &[u32]) {
+        if self.stale
+            && self.interface == Interface::CoSimulation
+            && self.core.initialized
+            && vrs.iter().any(|&vr| {
+                self.vars
+                    .get(vr as usize)
+                    .is_some_and(|v| v.derivative_of.is_some())
+            })
+        {
             self.core.model.evaluate();
             self.stale = false;
         }
@@ -541,6 +560,7 @@ impl<M: Model> Instance<M> {
         ) {
             self.refresh();
         }
+        self.refresh_derivatives_for(vrs);
         if matches!(
             self.core.state,
             MachineState::StepComplete | MachineState::EventMode | MachineState::ContinuousTimeMode
@@ -730,7 +750,7 @@ impl<M: Model> Instance<M> {
             Ok(()) => {
                 self.core.time = t + h;
                 self.core.last_successful_time = t + h;
-                self.jac_valid = false;
+                self.touch();
                 Status::Ok
             }
             Err(ModelError::Discard(m)) => {

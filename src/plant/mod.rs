@@ -203,7 +203,7 @@ impl Default for KnuckleCylinder {
         };
         // Outputs of the default instance are those of the default equilibrium.
         m.y = equilibrium(&m.c, &m.p, &m.inp.sanitised());
-        m.update_outputs();
+        m.update_outputs_and_derivatives();
         m
     }
 }
@@ -236,7 +236,7 @@ impl KnuckleCylinder {
     /// Overwrite the state (tests); outputs are recomputed. Requires `initialize` first.
     pub fn set_state(&mut self, y: State) {
         self.y = y;
-        self.update_outputs();
+        self.update_outputs_and_derivatives();
     }
 
     /// The precomputed RHS constants (valid after `initialize`).
@@ -255,8 +255,23 @@ impl KnuckleCylinder {
         self.t
     }
 
+    /// Outputs and state derivatives at the current state and inputs.
+    fn update_outputs_and_derivatives(&mut self) {
+        let e = self.c.eval(&self.y, &self.inp.sanitised());
+        self.set_outputs(&e);
+        self.der = Derivatives::from_state(&e.dy);
+    }
+
+    /// Outputs at the current state and inputs; `der` is left as it is (the FMI layer asks for
+    /// the derivatives through [`Model::evaluate`] when a co-simulation importer reads one), so
+    /// that the compiler may drop the derivative part of the evaluation after each step.
     fn update_outputs(&mut self) {
         let e = self.c.eval(&self.y, &self.inp.sanitised());
+        self.set_outputs(&e);
+    }
+
+    #[inline(always)]
+    fn set_outputs(&mut self, e: &Eval) {
         let y = &self.y;
         self.out = Outputs {
             x: e.x,
@@ -279,7 +294,6 @@ impl KnuckleCylinder {
             h: e.h,
             m_g: e.m_g,
         };
-        self.der = Derivatives::from_state(&e.dy);
     }
 
     /// Advance by `h` without the FMI bookkeeping (n equal integrator substeps, inputs held).
@@ -375,7 +389,7 @@ impl Model for KnuckleCylinder {
         self.pc_hint = rhs::PcHint::NONE;
         self.t = t0;
         self.initialized = true;
-        self.update_outputs();
+        self.update_outputs_and_derivatives();
         Ok(())
     }
 
@@ -415,7 +429,7 @@ impl Model for KnuckleCylinder {
     }
 
     fn evaluate(&mut self) {
-        self.update_outputs();
+        self.update_outputs_and_derivatives();
     }
 
     const PROVIDES_DIRECTIONAL_DERIVATIVE: bool = true;
