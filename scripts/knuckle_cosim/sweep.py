@@ -286,8 +286,10 @@ def dask_client(workers=None, scheduler=None):
                 forget(client)
         return
     n = workers or default_workers()
+    # dashboard_address: the scheduler's HTTP server on a free loopback port (with None it takes
+    # 8787, which another engineer's cluster may hold)
     with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address=None, silence_logs=40) as cluster, Client(cluster) as client:
+                      dashboard_address="127.0.0.1:0", silence_logs=40) as cluster, Client(cluster) as client:
         try:
             yield client
         finally:

@@ -140,8 +140,8 @@ def test_other_parameters_refused(fmus, tmp_path):
 
 @pytest.fixture
 def dask_cluster(tmp_path):
-    """``dask scheduler`` and one ``dask worker`` on 127.0.0.1, with their own temporary directory;
-    terminated (then killed) afterwards."""
+    """``dask scheduler`` and one ``dask worker`` on 127.0.0.1 (their HTTP servers too), with their
+    own temporary directory; terminated (then killed) afterwards."""
     bindir = Path(sys.executable).parent
     sched_file = tmp_path / "scheduler.json"
     wtmp = tmp_path / "worker_tmp"
@@ -151,7 +151,7 @@ def dask_cluster(tmp_path):
     try:
         procs.append(subprocess.Popen(
             [str(bindir / "dask"), "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-             "--scheduler-file", str(sched_file)],
+             "--dashboard-address", "127.0.0.1:0", "--scheduler-file", str(sched_file)],
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=tmp_path))
         deadline = time.monotonic() + 60
         while not sched_file.is_file():
@@ -163,9 +163,10 @@ def dask_cluster(tmp_path):
         assert address.startswith("tcp://127.0.0.1:")
         procs.append(subprocess.Popen(
             [str(bindir / "dask"), "worker", "--scheduler-file", str(sched_file), "--nworkers", "1",
-             "--nthreads", "1", "--host", "127.0.0.1", "--no-dashboard", "--local-directory", str(wtmp)],
+             "--nthreads", "1", "--host", "127.0.0.1", "--no-dashboard", "--dashboard-address", "127.0.0.1:0",
+             "--local-directory", str(wtmp)],
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=tmp_path, env=env))
-        yield address, wtmp
+        yield address, wtmp, procs
     finally:
         for p in reversed(procs):
             p.terminate()
@@ -178,7 +179,7 @@ def dask_cluster(tmp_path):
 
 
 def test_explicit_scheduler(fmus, tmp_path, dask_cluster):
-    address, wtmp = dask_cluster
+    address, wtmp, procs = dask_cluster
     out = tmp_path / "s"
     assert main(["sweep", "--param", "kp=5,7", "--t-end", str(T_END), "--out", str(out), "--scheduler", address]) == 0
     rows = read_rows(out)
@@ -187,3 +188,10 @@ def test_explicit_scheduler(fmus, tmp_path, dask_cluster):
     # the FMUs travelled to the worker: it ran them from copies in its own temporary directory
     copies = sorted(p.name for p in wtmp.glob("knuckle_cosim_fmus_*/*.fmu"))
     assert copies == ["AdaptiveFeedforward.fmu", "KnuckleCylinder.fmu"]
+    # scheduler, nanny and worker (and their HTTP servers) listen on the loopback interface only
+    import psutil
+
+    tree = [psutil.Process(p.pid) for p in procs]
+    tree += [c for p in list(tree) for c in p.children(recursive=True)]
+    listening = [c.laddr for p in tree for c in p.net_connections(kind="inet") if c.status == psutil.CONN_LISTEN]
+    assert len(listening) >= 4 and {a.ip for a in listening} == {"127.0.0.1"}, listening
