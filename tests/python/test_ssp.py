@@ -171,3 +171,13 @@ def test_cli_writes_the_ssp(fmus, tmp_path):
     out = tmp_path / "x.ssp"
     assert main(["system", "--ssp", str(out)]) == 0
     assert all(v == [] for v in system.validate_ssp(out).values())
+
+
+def test_same_fmus_same_archives(fmus, tmp_path):
+    """Fixed time stamps and ordering: writing twice gives byte-identical SSP and container FMU."""
+    a = system.write_ssp(tmp_path / "a.ssp", fmus["ctrl"], fmus["plant"]).read_bytes()
+    b = system.write_ssp(tmp_path / "b.ssp", fmus["ctrl"], fmus["plant"]).read_bytes()
+    assert a == b
+    a = system.write_container_fmu(tmp_path / "a.fmu", fmus["ctrl"], fmus["plant"]).read_bytes()
+    b = system.write_container_fmu(tmp_path / "b.fmu", fmus["ctrl"], fmus["plant"]).read_bytes()
+    assert a == b
