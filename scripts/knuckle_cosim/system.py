@@ -24,8 +24,8 @@
 
 from __future__ import annotations
 
-import shutil
 import tempfile
+import uuid
 import zipfile
 from pathlib import Path
 
@@ -67,15 +67,15 @@ def _unit(md, var):
     return var.unit or (var.declaredType.unit if var.declaredType is not None else None)
 
 
-def _type_element(parent, md, var, prefix="ssc"):
+def _type_element(parent, md, var):
     """The connector's type (ssc:Real with its unit, ssc:Integer, ...)."""
     t = var.type
     if t == "Real":
         u = _unit(md, var)
-        return _el(parent, prefix, "Real", **({"unit": u} if u else {}))
+        return _el(parent, "ssc", "Real", **({"unit": u} if u else {}))
     if t == "Enumeration":
-        return _el(parent, prefix, "Enumeration", name=var.declaredType.name)
-    return _el(parent, prefix, t)
+        return _el(parent, "ssc", "Enumeration", name=var.declaredType.name)
+    return _el(parent, "ssc", t)
 
 
 def _units_element(parent, prefix, names, mds):
@@ -313,8 +313,8 @@ def write_container_fmu(path=LOOP_FMU, ctrl_fmu=CTRL_FMU, plant_fmu=PLANT_FMU):
             startTime=mds["controller"].defaultExperiment.startTime,
             stopTime=mds["controller"].defaultExperiment.stopTime, stepSize=str(LOOP_OUTPUT_STEP)),
     )
-    # the container's guid: its own, derived from the two it contains
-    md.guid = "{" + str(__import__("uuid").uuid5(__import__("uuid").NAMESPACE_URL, mds["controller"].guid + mds["plant"].guid)) + "}"
+    # the container's own guid, derived from the two it contains (same FMUs, same guid)
+    md.guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, mds["controller"].guid + mds["plant"].guid)) + "}"
     md.modelVariables.append(ModelVariable(name="time", type="Real", causality="independent",
                                            variability="continuous", description="Simulation time"))
     mappings = {}

@@ -4,7 +4,6 @@ a grid on a LocalCluster, resume, a failing point, and a run against an explicit
 
 import csv
 import json
-import math
 import os
 import subprocess
 import sys
