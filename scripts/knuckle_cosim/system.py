@@ -265,7 +265,7 @@ def validate_ssp(path=SSP_PATH):
 # outputs of the container, parameters stay parameters (set before initialization).
 LOOP_OUTPUTS = [("controller", n) for n in ("u", "x_ref", "v_ref", "e", "u_ff", "u_fb", "z_ff_pos", "z_ff_neg")] + [
     ("plant", n) for n in ("x", "v", "p_A", "p_B", "u_s", "Q_in", "F_cyl")]
-LOOP_PARAMETERS = [("controller", n) for n in ("kp", "gamma_mit", "gamma_ss", "k_e", "deadband_compensation",
+LOOP_PARAMETERS = [("controller", n) for n in ("law", "kp", "gamma_mit", "gamma_ss", "k_e", "deadband_compensation",
                                                  "u_db_pos", "u_db_neg")] + [
     ("plant", n) for n in ("K_out", "K_in", "u_db_pos_pl", "u_db_neg_pl")]
 LOOP_STEP = 1e-3  # the container's fixed internal step = our master's communication step
@@ -321,9 +321,14 @@ def write_container_fmu(path=LOOP_FMU, ctrl_fmu=CTRL_FMU, plant_fmu=PLANT_FMU):
     used = set()
     for (c, n), causality in [(k, "output") for k in LOOP_OUTPUTS] + [(k, "parameter") for k in LOOP_PARAMETERS]:
         src = var[c][n]
-        v = ModelVariable(name=f"{c}.{n}", type=src.type, causality=causality, variability=src.variability,
-                          initial=src.initial if causality == "output" else "exact",
-                          description=src.description)
+        vtype, desc = src.type, src.description
+        if vtype == "Enumeration":
+            # the container maps no FMI 2 enumerations; an FMI 2 enumeration is set and read with
+            # fmi2SetInteger/fmi2GetInteger, so it is passed on as an Integer with its items listed
+            vtype = "Integer"
+            desc = f"{desc} ({', '.join(f'{i.value} {i.name}' for i in src.declaredType.items)})"
+        v = ModelVariable(name=f"{c}.{n}", type=vtype, causality=causality, variability=src.variability,
+                          initial=src.initial if causality == "output" else "exact", description=desc)
         v.unit = src.unit
         v.displayUnit = src.displayUnit
         v.min, v.max = src.min, src.max

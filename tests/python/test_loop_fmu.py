@@ -86,3 +86,18 @@ def test_parameters_reach_the_components(loop_fmu, name, value):
     a = fmpy.simulate_fmu(str(loop_fmu), stop_time=10.0, output_interval=1e-2)
     b = fmpy.simulate_fmu(str(loop_fmu), stop_time=10.0, output_interval=1e-2, start_values={name: value})
     assert np.max(np.abs(a["plant.x"] - b["plant.x"])) > 1e-3
+
+
+@pytest.mark.parametrize("law", ["fixed", "sign_sign_differential"])
+def test_law_as_integer(loop_fmu, law):
+    """The controller's law (an FMI 2 enumeration) is the container's Integer parameter
+    controller.law, with the ControlLaw items in its description; set to an item's value it runs
+    that law, identical to our Jacobi master."""
+    md = fmpy.read_model_description(str(loop_fmu))
+    var = next(v for v in md.modelVariables if v.name == "controller.law")
+    assert var.type == "Integer" and "5 sign_sign_differential" in var.description
+    value = {"fixed": 1, "sign_sign_differential": 5}[law]
+    r = fmpy.simulate_fmu(str(loop_fmu), stop_time=20.0, output_interval=1e-3, start_values={"controller.law": value})
+    jac = cosim.run_closed_loop({"law": law}, {}, t_end=20.0, h=1e-3, scheme="jacobi", stop_time=20.0)
+    assert np.max(np.abs(r["plant.x"] - jac.plant["x"])) <= 1e-12
+    assert (np.ptp(r["controller.z_ff_pos"]) == 0.0) == (law == "fixed")
