@@ -24,8 +24,8 @@
 
 from __future__ import annotations
 
-import shutil
 import tempfile
+import uuid
 import zipfile
 from pathlib import Path
 
@@ -67,15 +67,15 @@ def _unit(md, var):
     return var.unit or (var.declaredType.unit if var.declaredType is not None else None)
 
 
-def _type_element(parent, md, var, prefix="ssc"):
+def _type_element(parent, md, var):
     """The connector's type (ssc:Real with its unit, ssc:Integer, ...)."""
     t = var.type
     if t == "Real":
         u = _unit(md, var)
-        return _el(parent, prefix, "Real", **({"unit": u} if u else {}))
+        return _el(parent, "ssc", "Real", **({"unit": u} if u else {}))
     if t == "Enumeration":
-        return _el(parent, prefix, "Enumeration", name=var.declaredType.name)
-    return _el(parent, prefix, t)
+        return _el(parent, "ssc", "Enumeration", name=var.declaredType.name)
+    return _el(parent, "ssc", t)
 
 
 def _units_element(parent, prefix, names, mds):
@@ -265,7 +265,7 @@ def validate_ssp(path=SSP_PATH):
 # outputs of the container, parameters stay parameters (set before initialization).
 LOOP_OUTPUTS = [("controller", n) for n in ("u", "x_ref", "v_ref", "e", "u_ff", "u_fb", "z_ff_pos", "z_ff_neg")] + [
     ("plant", n) for n in ("x", "v", "p_A", "p_B", "u_s", "Q_in", "F_cyl")]
-LOOP_PARAMETERS = [("controller", n) for n in ("kp", "gamma_mit", "gamma_ss", "k_e", "deadband_compensation",
+LOOP_PARAMETERS = [("controller", n) for n in ("law", "kp", "gamma_mit", "gamma_ss", "k_e", "deadband_compensation",
                                                  "u_db_pos", "u_db_neg")] + [
     ("plant", n) for n in ("K_out", "K_in", "u_db_pos_pl", "u_db_neg_pl")]
 LOOP_STEP = 1e-3  # the container's fixed internal step = our master's communication step
@@ -313,17 +313,22 @@ def write_container_fmu(path=LOOP_FMU, ctrl_fmu=CTRL_FMU, plant_fmu=PLANT_FMU):
             startTime=mds["controller"].defaultExperiment.startTime,
             stopTime=mds["controller"].defaultExperiment.stopTime, stepSize=str(LOOP_OUTPUT_STEP)),
     )
-    # the container's guid: its own, derived from the two it contains
-    md.guid = "{" + str(__import__("uuid").uuid5(__import__("uuid").NAMESPACE_URL, mds["controller"].guid + mds["plant"].guid)) + "}"
+    # the container's own guid, derived from the two it contains (same FMUs, same guid)
+    md.guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, mds["controller"].guid + mds["plant"].guid)) + "}"
     md.modelVariables.append(ModelVariable(name="time", type="Real", causality="independent",
                                            variability="continuous", description="Simulation time"))
     mappings = {}
     used = set()
     for (c, n), causality in [(k, "output") for k in LOOP_OUTPUTS] + [(k, "parameter") for k in LOOP_PARAMETERS]:
         src = var[c][n]
-        v = ModelVariable(name=f"{c}.{n}", type=src.type, causality=causality, variability=src.variability,
-                          initial=src.initial if causality == "output" else "exact",
-                          description=src.description)
+        vtype, desc = src.type, src.description
+        if vtype == "Enumeration":
+            # the container maps no FMI 2 enumerations; an FMI 2 enumeration is set and read with
+            # fmi2SetInteger/fmi2GetInteger, so it is passed on as an Integer with its items listed
+            vtype = "Integer"
+            desc = f"{desc} ({', '.join(f'{i.value} {i.name}' for i in src.declaredType.items)})"
+        v = ModelVariable(name=f"{c}.{n}", type=vtype, causality=causality, variability=src.variability,
+                          initial=src.initial if causality == "output" else "exact", description=desc)
         v.unit = src.unit
         v.displayUnit = src.displayUnit
         v.min, v.max = src.min, src.max
