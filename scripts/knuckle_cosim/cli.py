@@ -96,52 +96,25 @@ def build_parser():
     r.add_argument("--list", action="store_true", help="list the variables of both FMUs (fmpy dump) and exit")
     r.set_defaults(func=cmd_run)
 
-    s = sub.add_parser("scenarios", parents=[common], help="all scenarios, robustness cases and tables",
-                       description=scenarios.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    scenarios.add_arguments(s)
-    s.set_defaults(func=scenarios.run)
+    from . import linearize, me_loop, studies, sweep, system
 
-    f = sub.add_parser("figures", parents=[common], help="the PNG figures from a scenarios run",
-                       description=figures.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    figures.add_arguments(f)
-    f.set_defaults(func=figures.run)
-
-    v = sub.add_parser("validate", parents=[common], help="fmpy validation and standalone runs of each FMU",
-                       description=validate.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    validate.add_arguments(v)
-    v.set_defaults(func=validate.run)
-
-    from . import system
-
-    y = sub.add_parser("system", parents=[common], help="write the SSP of the loop and the container FMU",
-                       description=system.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    system.add_arguments(y)
-    y.set_defaults(func=system.run)
-
-    from . import sweep
-
-    w = sub.add_parser("sweep", parents=[common], help="a parameter grid of closed loops on Dask",
-                       description=sweep.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    sweep.add_arguments(w)
-    w.set_defaults(func=sweep.run)
-
-    from . import studies
-
-    st = sub.add_parser("studies", parents=[common], help="the adaptation-gain map and the robustness study on Dask",
-                        description=studies.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    studies.add_arguments(st)
-    st.set_defaults(func=studies.run)
-
-    from . import linearize, me_loop
-
-    li = sub.add_parser("linearize", parents=[common], help="A, B, C, D of the plant, its modes and Bode plots",
-                        description=linearize.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    linearize.add_arguments(li)
-    li.set_defaults(func=lambda a: linearize.run(a) and 0)
-    me = sub.add_parser("me-loop", parents=[common], help="the closed loop with the plant in Model Exchange (solve_ivp)",
-                        description=me_loop.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    me_loop.add_arguments(me)
-    me.set_defaults(func=lambda a: me_loop.run(a) and 0)
+    # (command, module with add_arguments/run and a docstring, help line, returns an exit status)
+    commands = [
+        ("scenarios", scenarios, "all scenarios, robustness cases and tables", True),
+        ("figures", figures, "the PNG figures from a scenarios run", True),
+        ("validate", validate, "fmpy validation and standalone runs of each FMU", True),
+        ("system", system, "write the SSP of the loop and the container FMU", True),
+        ("sweep", sweep, "a parameter grid of closed loops on Dask", True),
+        ("studies", studies, "the adaptation-gain map and the robustness study on Dask", True),
+        ("linearize", linearize, "A, B, C, D of the plant, its modes and Bode plots", False),
+        ("me-loop", me_loop, "the closed loop with the plant in Model Exchange (solve_ivp)", False),
+    ]
+    for name, module, help_text, returns_status in commands:
+        p = sub.add_parser(name, parents=[common], help=help_text, description=module.__doc__,
+                           formatter_class=argparse.RawDescriptionHelpFormatter)
+        module.add_arguments(p)
+        # linearize and me-loop return their results (for the tests), not an exit status
+        p.set_defaults(func=module.run if returns_status else (lambda a, run=module.run: run(a) and 0))
     return ap
 
 
