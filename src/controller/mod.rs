@@ -231,6 +231,10 @@ impl AdaptiveFeedforward {
         Ok(path)
     }
 
+    fn outputs(&self) -> [f64; 6] {
+        [self.u, self.x_ref, self.v_ref, self.e, self.u_ff, self.u_fb]
+    }
+
     fn outputs_finite(&self) -> bool {
         [
             self.u,
@@ -420,12 +424,16 @@ impl Model for AdaptiveFeedforward {
                 num(self.time)
             )));
         }
-        let previous = self.clone();
+        // What a sample changes, kept to undo a sample that is not finite (a copy of a few
+        // words, not of the whole model, in every step).
+        let previous = (self.z, self.frozen_samples, self.time, self.outputs());
         self.sample(t, (dt > 0.0).then_some(dt));
         if self.outputs_finite() {
             Ok(())
         } else {
-            *self = previous;
+            let outputs;
+            (self.z, self.frozen_samples, self.time, outputs) = previous;
+            [self.u, self.x_ref, self.v_ref, self.e, self.u_ff, self.u_fb] = outputs;
             Err(ModelError::Error(format!(
                 "the sample at t = {} s is not a finite number (check the gains and the reference); state kept",
                 num(t)

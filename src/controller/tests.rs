@@ -514,3 +514,27 @@ fn adaptive_laws_reach_the_theoretical_gains_on_an_ideal_plant() {
         );
     }
 }
+
+/// A sample that is not a finite number answers an error and leaves the model exactly as it
+/// was before the step (states, sample time and every output).
+#[test]
+fn non_finite_sample_is_refused_and_undone() {
+    let mut m = AdaptiveFeedforward {
+        external_reference: true,
+        x_ref_ext: 0.5,
+        v_ref_ext: 0.03,
+        ..Default::default()
+    };
+    init(&mut m, 0.0);
+    step(&mut m, 0.0, 1e-3);
+    step(&mut m, 1e-3, 1e-3);
+    // z * v_ref overflows to infinity in the next sample.
+    m.z.z_pos = f64::MAX;
+    m.v_ref_ext = 10.0;
+    let before = m.clone();
+    match m.do_step(2e-3, 1e-3, &mut NoLog) {
+        Err(ModelError::Error(msg)) => assert!(msg.contains("not a finite number"), "{msg}"),
+        other => panic!("expected an error, got {other:?}"),
+    }
+    assert_eq!(m, before);
+}
