@@ -32,6 +32,7 @@
 //! `do_step` does not allocate (only its error path formats a message).
 
 pub mod deadband;
+pub mod grid;
 pub mod laws;
 pub mod reference;
 
@@ -76,6 +77,8 @@ pub struct AdaptiveFeedforward {
     pub u_db_pos: f64,
     pub u_db_neg: f64,
     pub u_db_band: f64,
+    /// Sample period [s]; 0 = a sample at every communication point (see [`grid`]).
+    pub t_s: f64,
 
     // ---- calculated parameters
     pub k_ff_pos: f64,
@@ -99,6 +102,8 @@ pub struct AdaptiveFeedforward {
     time: f64,
     /// Number of samples in which the anti-windup rule dropped the increment.
     frozen_samples: u64,
+    /// With `t_s > 0`: the grid index of the current sample (its instant is `t_start + k·t_s`).
+    k: u64,
 }
 
 impl Default for AdaptiveFeedforward {
@@ -134,6 +139,7 @@ impl Default for AdaptiveFeedforward {
             u_db_pos: 0.21,
             u_db_neg: -0.31,
             u_db_band: 0.001,
+            t_s: 0.0,
             k_ff_pos: 0.0,
             k_ff_neg: 0.0,
             u: 0.0,
@@ -156,6 +162,7 @@ impl Default for AdaptiveFeedforward {
             t_start: 0.0,
             time: 0.0,
             frozen_samples: 0,
+            k: 0,
         };
         m.calculate();
         m.gains = m.collect_gains();
@@ -183,6 +190,12 @@ impl AdaptiveFeedforward {
         self.time
     }
 
+    /// With `T_s > 0`, the grid index `k` of the current sample (`time = t0 + k·T_s`): the number
+    /// of samples taken since initialization, not counting repeats; 0 with `T_s = 0`.
+    pub fn sample_index(&self) -> u64 {
+        self.k
+    }
+
     fn collect_gains(&self) -> Gains {
         Gains {
             kp: self.kp,
@@ -198,6 +211,12 @@ impl AdaptiveFeedforward {
     /// Check the relations between parameters (each parameter's own range is declared and
     /// enforced by the FMI layer on every set); the message names the parameters involved.
     pub fn validate(&self) -> Result<Trapezoid, ModelError> {
+        if !(self.t_s.is_finite() && self.t_s >= 0.0) {
+            return Err(fail(format!(
+                "parameter T_s = {} s must be finite and >= 0 (0: a sample at every communication point)",
+                self.t_s
+            )));
+        }
         if self.a_annulus >= self.a_piston {
             return Err(fail(format!(
                 "parameter A_annulus = {} m2 must be smaller than A_piston = {} m2",
@@ -344,6 +363,8 @@ impl Model for AdaptiveFeedforward {
             real u_db_pos: parameter, "1", min 0.0, max 1.0, "Out-stroke valve deadband u+ (Eq. 28)" => u_db_pos;
             real u_db_neg: parameter, "1", min -1.0, max 0.0, "In-stroke valve deadband u- (Eq. 28)" => u_db_neg;
             real u_db_band: parameter, "1", min 0.0, max 1.0, "Desired closed band u~ around zero command (Eq. 28)" => u_db_band;
+            // ---- sample period
+            real T_s: parameter, "s" / "ms", min 0.0, max 1e9, "Sample period: samples at t0 + k*T_s whatever the communication step (inputs held, outputs held between samples); 0 = a sample at every communication point" => t_s;
         ]
     }
 
@@ -368,6 +389,7 @@ impl Model for AdaptiveFeedforward {
         );
         self.t_start = t0;
         self.frozen_samples = 0;
+        self.k = 0;
         self.sample(t0, None);
         if !self.outputs_finite() {
             return Err(fail(format!(
@@ -398,6 +420,17 @@ impl Model for AdaptiveFeedforward {
                 return Err(format!("{what} is {v}"));
             }
         }
+        if self.t_s == 0.0 && self.k != 0
+            || self.t_s > 0.0 && self.time != grid::instant(self.t_start, self.t_s, self.k)
+        {
+            return Err(format!(
+                "sample time {} s is not instant {} of the grid {} s + k * T_s (T_s = {} s)",
+                num(self.time),
+                self.k,
+                num(self.t_start),
+                num(self.t_s)
+            ));
+        }
         if self.time < self.t_start {
             return Err(format!(
                 "sample time {} s is before the start {} s",
@@ -416,29 +449,18 @@ impl Model for AdaptiveFeedforward {
                 num(t)
             )));
         }
+        if self.t_s > 0.0 {
+            return self.step_on_grid(t, h);
+        }
         let dt = t - self.time;
         if dt < 0.0 {
-            return Err(ModelError::Error(format!(
-                "sample time {} s is before the previous sample {} s",
-                num(t),
-                num(self.time)
-            )));
+            return Err(Self::before_previous(t, self.time));
         }
         // What a sample changes, kept to undo a sample that is not finite (a copy of a few
         // words, not of the whole model, in every step).
-        let previous = (self.z, self.frozen_samples, self.time, self.outputs());
+        let previous = self.undo_point();
         self.sample(t, (dt > 0.0).then_some(dt));
-        if self.outputs_finite() {
-            Ok(())
-        } else {
-            let outputs;
-            (self.z, self.frozen_samples, self.time, outputs) = previous;
-            [self.u, self.x_ref, self.v_ref, self.e, self.u_ff, self.u_fb] = outputs;
-            Err(ModelError::Error(format!(
-                "the sample at t = {} s is not a finite number (check the gains and the reference); state kept",
-                num(t)
-            )))
-        }
+        self.finite_or_undo(previous, t)
     }
 }
 

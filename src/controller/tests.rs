@@ -538,3 +538,125 @@ fn non_finite_sample_is_refused_and_undone() {
     }
     assert_eq!(m, before);
 }
+
+/// T_s > 0: a single 10 ms step from 2.2 s with T_s = 1 ms takes the 10 samples 2.200 ...
+/// 2.209 s in turn (x held), each adapting with Δt = T_s: z_neg grows by
+/// Σ T_s·γ·v_ref(t_k)·(x_ref(t_k) − x), computed here from the retract ramp by hand
+/// (x_ref = 0.52 − 0.03 (t − 2)², v_ref = −0.06 (t − 2) for 2 <= t <= 2.5).
+#[test]
+fn a_step_spanning_ten_instants_takes_ten_samples() {
+    let mut m = AdaptiveFeedforward {
+        t_s: 1e-3,
+        z_ff_neg_start: 10.0,
+        ..Default::default()
+    };
+    init(&mut m, 0.0);
+    for k in 0..2200 {
+        step(&mut m, k as f64 * 1e-3, 1e-3);
+    }
+    assert_eq!(m.sample_index(), 2199);
+    let z0 = m.states().z_neg;
+    m.x = 0.519;
+    step(&mut m, 2.2, 0.01);
+    assert_eq!(m.sample_index(), 2209, "10 samples in one step");
+    assert_eq!(m.time(), 2209.0 * 1e-3);
+    let mut dz = 0.0;
+    for k in 0..10 {
+        let t = 2.2 + k as f64 * 1e-3;
+        let (x_ref, v_ref) = (0.52 - 0.03 * (t - 2.0).powi(2), -0.06 * (t - 2.0));
+        dz += 1e-3 * 200.0 * v_ref * (x_ref - 0.519);
+    }
+    let z = m.states().z_neg;
+    assert!(close(z, z0 + dz, 1e-12), "z_neg = {z}, by hand {}", z0 + dz);
+    // One sample with Δt = 10 ms at 2.2 s (what T_s = 0 gives) differs by 4 %.
+    let one = 0.01 * 200.0 * (-0.06 * 0.2) * (0.52 - 0.03 * 0.04 - 0.519);
+    assert!((dz / one - 1.0).abs() > 0.03, "{dz} vs {one}");
+    // The outputs belong to the last sample, 2.209 s.
+    assert!(close(m.v_ref, -0.06 * 0.209, 1e-12));
+    assert!(close(m.e, 0.52 - 0.03 * 0.209f64.powi(2) - 0.519, 1e-12));
+}
+
+/// T_s > 0: steps between instants hold every output; the instant is taken by the step that
+/// starts at it, also when the communication point misses it by rounding (either way, within
+/// 1e-6 T_s), and only once.
+#[test]
+fn steps_between_instants_hold_the_outputs() {
+    let mut m = AdaptiveFeedforward {
+        t_s: 0.01,
+        ..Default::default()
+    };
+    init(&mut m, 0.0);
+    for k in 0..2300 {
+        // lag behind the path, so that every sample changes the outputs
+        m.x = 0.52 - 0.015 * (k as f64 * 1e-3 - 2.0).max(0.0);
+        let before = m.clone();
+        step(&mut m, k as f64 * 1e-3, 1e-3);
+        if k % 10 == 0 {
+            assert_eq!(m.sample_index(), k as u64 / 10, "k = {k}");
+            assert_eq!(m.time(), (k / 10) as f64 * 0.01);
+            assert_eq!(m.e, m.x_ref - m.x);
+        } else {
+            assert_eq!(
+                (m.u, m.e, m.states()),
+                (before.u, before.e, before.states())
+            );
+            assert_eq!(m.sample_index(), before.sample_index());
+        }
+    }
+    assert!(m.states().z_neg != 0.0);
+    // Communication points off the grid by rounding: 2.3 - 1e-12 and 2.31 + 1e-12.
+    let (mut a, mut b) = (m.clone(), m.clone());
+    step(&mut a, 2.3, 0.01);
+    step(&mut b, 2.3 - 1e-12, 0.01 + 1e-12);
+    assert_eq!(a.sample_index(), 230);
+    assert_eq!(b.sample_index(), 230);
+    assert_eq!(a.states(), b.states());
+    step(&mut a, 2.31, 0.01);
+    step(&mut b, 2.31 + 1e-12, 0.01 - 1e-12);
+    assert_eq!((a.sample_index(), b.sample_index()), (231, 231));
+}
+
+/// T_s negative or NaN is refused with a message naming T_s; a step that would take more than
+/// grid::MAX_SAMPLES_PER_STEP samples is discarded with a message and changes nothing, and a
+/// step of exactly that many is taken.
+#[test]
+fn sample_period_checks_and_the_samples_bound() {
+    expect_error(&["T_s"], |m| m.t_s = -1e-3);
+    expect_error(&["T_s"], |m| m.t_s = f64::NAN);
+    let mut m = AdaptiveFeedforward {
+        t_s: 1e-3,
+        ..Default::default()
+    };
+    init(&mut m, 0.0);
+    step(&mut m, 0.0, 1e-3);
+    let before = m.clone();
+    let max = grid::MAX_SAMPLES_PER_STEP;
+    match m.do_step(1e-3, (max as f64 + 1.0) * 1e-3, &mut NoLog) {
+        Err(ModelError::Discard(msg)) => {
+            assert!(
+                msg.contains("1000001 samples") && msg.contains("T_s"),
+                "{msg}"
+            )
+        }
+        other => panic!("expected a discard, got {other:?}"),
+    }
+    assert_eq!(m, before);
+    step(&mut m, 1e-3, max as f64 * 1e-3);
+    assert_eq!(m.sample_index(), max);
+    assert!(close(m.time(), max as f64 * 1e-3, 1e-9));
+}
+
+/// A restored state whose sample time is not on the grid is refused.
+#[test]
+fn restored_state_must_be_on_the_grid() {
+    let mut m = AdaptiveFeedforward {
+        t_s: 1e-3,
+        ..Default::default()
+    };
+    init(&mut m, 0.0);
+    step(&mut m, 0.0, 0.005);
+    assert!(m.validate_restored(true).is_ok());
+    m.k += 1;
+    let msg = m.validate_restored(true).unwrap_err();
+    assert!(msg.contains("grid"), "{msg}");
+}

@@ -11,3 +11,4 @@ mod fmu_platforms;
 mod plant_jacobian;
 mod plant_numerics;
 mod plant_physics;
+mod sample_period;
