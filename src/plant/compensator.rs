@@ -83,6 +83,10 @@ fn closed_form<T: Scalar>(ps_rel: T, kv: T, p_set: f64, dp_pc: f64, kpc2: f64) -
     None
 }
 
+/// The most Halley iterations of one solve on the cubic (the loop's hard bound; the warm-started
+/// chord step, when accepted, takes none).
+pub const MAX_ITERATIONS: u32 = 40;
+
 /// Pressure compensator + meter-in orifice (§4.5), solved algebraically.
 ///
 /// `ps_rel` = p_s - p_load, `kv` = K k_PA |u_f|, `kpc2` = k_pc^2. With d = p_P - p_load and
@@ -168,7 +172,7 @@ fn cubic(ps_rel: f64, kv: f64, p_set: f64, dp_pc: f64, kpc2: f64, hint: PcHint) 
         }
     };
     let mut iters = 0;
-    while iters < 40 {
+    while iters < MAX_ITERATIONS {
         iters += 1;
         let t = s * s;
         let p = p_set - t;

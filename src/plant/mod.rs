@@ -44,6 +44,16 @@ use serde::{Deserialize, Serialize};
 /// state holds, keeps `fmi2DoStep` busy for longer.
 pub const MAX_SUBSTEPS: f64 = 1e8;
 
+/// The number of equal substeps of at most `h_int` (to a relative 1e-9) into which `advance`
+/// splits a step `h`: `max(1, ceil(r - 1e-9 max(r, 1)))` with `r = h/h_int`, so that
+/// `h = n h_int`, as rounded, takes n substeps also for n near [`MAX_SUBSTEPS`] (an absolute
+/// 1e-9 is below the rounding of `r` there), as a f64 that may exceed [`MAX_SUBSTEPS`]. Each
+/// substep is 4 right-hand-side evaluations (both tableaus have 4 stages).
+pub fn substeps(h: f64, h_int: f64) -> f64 {
+    let r = h / h_int;
+    (r - 1e-9 * r.max(1.0)).ceil().max(1.0)
+}
+
 /// The outputs (all functions of the state only: no direct feedthrough).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Outputs {
@@ -309,7 +319,7 @@ impl KnuckleCylinder {
                 fmi::num(h)
             )));
         }
-        let substeps = (h / self.p.h_int - 1e-9).ceil().max(1.0);
+        let substeps = substeps(h, self.p.h_int);
         if substeps > MAX_SUBSTEPS {
             return Err(ModelError::Discard(format!(
                 "communication step {} s would take {} substeps of h_int = {} s (at most {} per \

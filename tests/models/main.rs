@@ -12,3 +12,4 @@ mod plant_jacobian;
 mod plant_numerics;
 mod plant_physics;
 mod sample_period;
+mod work_bounds;
