@@ -32,12 +32,11 @@ pub fn instant(t0: f64, t_s: f64, k: u64) -> f64 {
 pub fn new_samples(t0: f64, t_s: f64, k_last: u64, end: f64) -> f64 {
     let limit = end - GRID_TOLERANCE * t_s;
     let estimate = ((limit - t0) / t_s).ceil() - 1.0;
-    if !(estimate < k_last as f64 + 2.0 * MAX_SAMPLES_PER_STEP as f64) {
-        return if estimate.is_nan() {
-            0.0
-        } else {
-            estimate - k_last as f64
-        };
+    if estimate.is_nan() {
+        return 0.0;
+    }
+    if estimate >= k_last as f64 + 2.0 * MAX_SAMPLES_PER_STEP as f64 {
+        return estimate - k_last as f64;
     }
     let mut k = estimate.max(k_last as f64) as u64;
     while instant(t0, t_s, k + 1) < limit {

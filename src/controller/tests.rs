@@ -586,13 +586,13 @@ fn steps_between_instants_hold_the_outputs() {
         ..Default::default()
     };
     init(&mut m, 0.0);
-    for k in 0..2300 {
+    for k in 0..2300u64 {
         // lag behind the path, so that every sample changes the outputs
         m.x = 0.52 - 0.015 * (k as f64 * 1e-3 - 2.0).max(0.0);
         let before = m.clone();
         step(&mut m, k as f64 * 1e-3, 1e-3);
-        if k % 10 == 0 {
-            assert_eq!(m.sample_index(), k as u64 / 10, "k = {k}");
+        if k.is_multiple_of(10) {
+            assert_eq!(m.sample_index(), k / 10, "k = {k}");
             assert_eq!(m.time(), (k / 10) as f64 * 0.01);
             assert_eq!(m.e, m.x_ref - m.x);
         } else {

@@ -273,7 +273,7 @@ pub fn model_exchange(fmi3: bool) -> (usize, f64) {
             );
             let mut step = |k: usize| {
                 let t = k as f64 * hs;
-                if k % 10 == 0 {
+                if k.is_multiple_of(10) {
                     c.set(&c_x, &x[..1]);
                     c.step(t, 10.0 * hs);
                     c.get(&c_u, &mut u);
@@ -376,7 +376,7 @@ pub fn model_exchange(fmi3: bool) -> (usize, f64) {
             );
             let mut step = |k: usize| {
                 let t = k as f64 * hs;
-                if k % 10 == 0 {
+                if k.is_multiple_of(10) {
                     c.set(&c_x, &x[..1]);
                     c.step(t, 10.0 * hs);
                     c.get(&c_u, &mut u);
