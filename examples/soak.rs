@@ -1,6 +1,7 @@
 //! A day-long soak of the closed loop (issue 27): 24 h of simulated time (8.64e7 steps at 1 ms)
 //! of the paper's loop (controller first, default parameters, the MIT differential law) through
-//! the C ABI of the two shared libraries, in FMI 2.0 or FMI 3.0 (the same binaries export both
+//! the C ABI of the two shared libraries (the controller's sample period `T_s` as given, default
+//! 0), in FMI 2.0 or FMI 3.0 (the same binaries export both
 //! editions), with logging on in every category. It prints its figures and checks them:
 //!
 //! * every output of both FMUs finite at every step (all 8 controller and 19 plant outputs);
@@ -15,7 +16,7 @@
 //!
 //! ```text
 //! bash scripts/build_fmus.sh
-//! cargo run --release --example soak [-- fmi2|fmi3|both [hours [controller.so plant.so]]]
+//! cargo run --release --example soak [-- fmi2|fmi3|both [hours [T_s [controller.so plant.so]]]]
 //! ```
 //! Exit status 1 if a check fails. The unsafe code here is the importer side of the C ABI only.
 
@@ -124,7 +125,14 @@ struct Fmu {
 }
 
 impl Fmu {
-    unsafe fn new(lib: &Lib, fmi3: bool, guid: &str, time_vr: u32, log: Box<Counter>) -> Fmu {
+    unsafe fn new(
+        lib: &Lib,
+        fmi3: bool,
+        guid: &str,
+        time_vr: u32,
+        params: &[(u32, f64)],
+        log: Box<Counter>,
+    ) -> Fmu {
         let (name, guid, res) = (
             CString::new("soak").unwrap(),
             CString::new(guid).unwrap(),
@@ -180,6 +188,10 @@ impl Fmu {
                 lib.sym::<Enter>("fmi3EnterInitializationMode")(i, false, 0.0, 0.0, false, 0.0),
                 0
             );
+            type Set = unsafe extern "C" fn(Inst, *const u32, usize, *const f64, usize) -> c_int;
+            for (vr, v) in params {
+                assert_eq!(lib.sym::<Set>("fmi3SetFloat64")(i, vr, 1, v, 1), 0);
+            }
             assert_eq!(lib.sym::<Unary>("fmi3ExitInitializationMode")(i), 0);
             i
         } else {
@@ -213,6 +225,10 @@ impl Fmu {
                 0
             );
             assert_eq!(lib.sym::<Unary>("fmi2EnterInitializationMode")(i), 0);
+            type Set = unsafe extern "C" fn(Inst, *const u32, usize, *const f64) -> c_int;
+            for (vr, v) in params {
+                assert_eq!(lib.sym::<Set>("fmi2SetReal")(i, vr, 1, v), 0);
+            }
             assert_eq!(lib.sym::<Unary>("fmi2ExitInitializationMode")(i), 0);
             i
         };
@@ -298,7 +314,7 @@ fn memory() -> (u64, u64) {
 }
 
 /// One soak; returns whether every check passed.
-fn soak(fmi3: bool, hours: f64, lib_c: &Lib, lib_p: &Lib) -> bool {
+fn soak(fmi3: bool, hours: f64, t_s: f64, lib_c: &Lib, lib_p: &Lib) -> bool {
     let edition = if fmi3 { "FMI 3.0" } else { "FMI 2.0" };
     let cvars = AdaptiveFeedforward::variables_len();
     let pvars = KnuckleCylinder::variables_len();
@@ -310,6 +326,7 @@ fn soak(fmi3: bool, hours: f64, lib_c: &Lib, lib_p: &Lib) -> bool {
                 fmi3,
                 &fmi::guid::<AdaptiveFeedforward>().unwrap(),
                 cvars,
+                &[(vr::<AdaptiveFeedforward>("T_s"), t_s)],
                 Box::default(),
             ),
             Fmu::new(
@@ -317,6 +334,7 @@ fn soak(fmi3: bool, hours: f64, lib_c: &Lib, lib_p: &Lib) -> bool {
                 fmi3,
                 &fmi::guid::<KnuckleCylinder>().unwrap(),
                 pvars,
+                &[],
                 Box::default(),
             ),
         )
@@ -399,7 +417,10 @@ fn soak(fmi3: bool, hours: f64, lib_c: &Lib, lib_p: &Lib) -> bool {
         .max(((t_p - t_end) / t_end).abs());
     let logged = c.log().messages + p.log().messages;
     let not_ok = c.log().not_ok + p.log().not_ok;
-    println!("soak {edition}: {n} steps at 1 ms ({hours} h simulated) in {wall:.0} s wall ({:.0}x real time)", t_end / wall);
+    println!(
+        "soak {edition}, T_s = {t_s} s: {n} steps at 1 ms ({hours} h simulated) in {wall:.0} s wall ({:.0}x real time)",
+        t_end / wall
+    );
     let checks = [
         (non_finite == 0, format!("outputs finite at every step: {non_finite} steps with a non-finite output (first at {first_bad} s)")),
         (in_band, format!(
@@ -444,19 +465,20 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let which = args.get(1).map(String::as_str).unwrap_or("both");
     let hours: f64 = args.get(2).map(|s| s.parse().unwrap()).unwrap_or(24.0);
+    let t_s: f64 = args.get(3).map(|s| s.parse().unwrap()).unwrap_or(0.0);
     let lib_c = args
-        .get(3)
+        .get(4)
         .cloned()
         .unwrap_or_else(|| default_library("adaptive_feedforward"));
     let lib_p = args
-        .get(4)
+        .get(5)
         .cloned()
         .unwrap_or_else(|| default_library("knuckle_cylinder"));
     let (lc, lp) = (Lib::open(&lib_c), Lib::open(&lib_p));
     let mut ok = true;
     for (name, fmi3) in [("fmi2", false), ("fmi3", true)] {
         if which == "both" || which == name {
-            ok &= soak(fmi3, hours, &lc, &lp);
+            ok &= soak(fmi3, hours, t_s, &lc, &lp);
         }
     }
     if !ok {
