@@ -25,6 +25,10 @@
 //!   `x_ref − x` of one instant). A Gauss-Seidel master that steps the controller first thus
 //!   gives the plant, over `[t, t + h)`, exactly the command computed from `x(t)`: the loop of
 //!   the paper, with no extra delay. A Jacobi master adds one step of delay.
+//! * With the sample period `T_s > 0` the samples are on the fixed grid `t0 + k·T_s` instead,
+//!   whatever the communication step: `do_step(t, h)` takes the grid's instants in `[t, t + h)`
+//!   in turn, with the inputs held and `Δt = T_s`, or none (the outputs are held); see [`grid`].
+//!   `T_s = 0` (the default) is the sample at every communication point above.
 //! * Outputs: `u_fb = kp·e`, `u_ff = z_active·v_ref` (the parts before compensation and
 //!   saturation), `u` = saturated (and, if enabled, compensated) command, `z_ff_pos`/`z_ff_neg` =
 //!   the states (single-state laws show their one state in both; `fixed` shows the fixed gains).

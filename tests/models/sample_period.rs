@@ -160,3 +160,43 @@ fn bad_sample_periods_are_refused_by_the_set() {
         }
     }
 }
+
+/// The FMU state carries the sample grid: serialized between two instants (2.345 s with
+/// T_s = 10 ms), restored into a fresh instance, the run goes on bitwise as the original
+/// (the same held outputs, the next sample at 2.35 s).
+#[test]
+fn fmu_state_carries_the_sample_grid() {
+    let mut a = instance::<AdaptiveFeedforward>(false, &[("T_s", 0.01)]);
+    let (c_x, c_out) = (
+        vr::<AdaptiveFeedforward>("x"),
+        ["u", "e", "z_ff_neg", "x_ref"].map(|n| vr::<AdaptiveFeedforward>(n)),
+    );
+    let x_at = |k: usize| 0.52 - 0.01 * (k as f64 * 1e-3 - 2.0).max(0.0);
+    for k in 0..2345 {
+        assert_eq!(a.set_real(&[c_x], &[x_at(k)]), Status::Ok);
+        assert_eq!(a.do_step(k as f64 * 1e-3, 1e-3), Status::Ok);
+    }
+    let bytes = {
+        let s = a.get_state().expect("get state");
+        a.serialize(&s).expect("serialize")
+    };
+    let mut b = instance::<AdaptiveFeedforward>(false, &[("T_s", 0.01)]);
+    let s = b.deserialize(&bytes).expect("deserialize");
+    assert_eq!(b.set_state(&s), Status::Ok);
+    let (mut ya, mut yb) = ([0.0; 4], [0.0; 4]);
+    for k in 2345..3000 {
+        for i in [&mut a, &mut b] {
+            assert_eq!(i.set_real(&[c_x], &[x_at(k)]), Status::Ok);
+            assert_eq!(i.do_step(k as f64 * 1e-3, 1e-3), Status::Ok);
+        }
+        assert_eq!(a.get_real(&c_out, &mut ya), Status::Ok);
+        assert_eq!(b.get_real(&c_out, &mut yb), Status::Ok);
+        assert_eq!(ya.map(f64::to_bits), yb.map(f64::to_bits), "k = {k}");
+        if k == 2349 {
+            // held since the sample at 2.34 s: x_ref of 2.34 s
+            let t = 2.34f64;
+            assert!((ya[3] - (0.52 - 0.03 * (t - 2.0) * (t - 2.0))).abs() < 1e-12);
+        }
+    }
+    assert!(ya[2] != 0.0);
+}
