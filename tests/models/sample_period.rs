@@ -169,7 +169,7 @@ fn fmu_state_carries_the_sample_grid() {
     let mut a = instance::<AdaptiveFeedforward>(false, &[("T_s", 0.01)]);
     let (c_x, c_out) = (
         vr::<AdaptiveFeedforward>("x"),
-        ["u", "e", "z_ff_neg", "x_ref"].map(|n| vr::<AdaptiveFeedforward>(n)),
+        ["u", "e", "z_ff_neg", "x_ref"].map(vr::<AdaptiveFeedforward>),
     );
     let x_at = |k: usize| 0.52 - 0.01 * (k as f64 * 1e-3 - 2.0).max(0.0);
     for k in 0..2345 {
