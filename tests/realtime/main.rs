@@ -272,8 +272,13 @@ fn child(case: &str) -> ! {
         }
     };
     let (steps, value) = run();
+    let what = if case == "bound" {
+        "controller samples in one step"
+    } else {
+        "steps"
+    };
     say!(
-        "ok {case}: {steps} steps under the filter, final value {value:.9}, {} log messages in the loop\n",
+        "ok {case}: {steps} {what} under the filter, final value {value:.9}, {} log messages in the loop\n",
         LOGGED.load(Ordering::Relaxed)
     );
     // SAFETY: _exit ends the process at once (exit_group), without the runtime's clean-up.
