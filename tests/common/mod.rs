@@ -21,6 +21,7 @@ macro_rules! function_table {
     };
 }
 
+pub mod abuse;
 pub mod calls;
 pub mod calls3;
 pub mod fmi3;

@@ -6,6 +6,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod abuse;
 mod defaults;
 mod fuzz;
 mod model_exchange;

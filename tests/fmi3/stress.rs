@@ -158,3 +158,29 @@ fn fmi2_and_fmi3_instances_side_by_side() {
         i2.step_driven(300.0 * h, h, 6);
     }
 }
+
+/// The stress campaign of `tests/common/abuse.rs` through the 3.0 binary, for the cases that
+/// reach the stops: every step passes the same checks, engages the guard and the stops, and
+/// gives bitwise the outputs of the 2.0 binary.
+#[test]
+fn the_plant_under_controllers_that_misbehave_in_fmi3() {
+    use common::abuse::{campaign, run};
+    let cases: Vec<_> = campaign()
+        .into_iter()
+        .filter(|c| c.name.contains("high-gain P") && c.h == 1e-3 || c.name.contains("300 kN"))
+        .collect();
+    assert_eq!(cases.len(), 3);
+    for case in &cases {
+        let i3 = Inst3::cs_initialized(plant3(), "abuse3", &case.params);
+        let r3 = run(&i3, case, None).unwrap_or_else(|e| panic!("FMI 3.0: {e}"));
+        let i2 = Inst::initialized(common::plant(), "abuse2", &case.params);
+        let r2 = run(&i2, case, None).unwrap_or_else(|e| panic!("FMI 2.0: {e}"));
+        println!(
+            "{}: {} steps, at p_min {}, contact {} / {}",
+            case.name, r3.steps, r3.at_p_min, r3.contact_lower, r3.contact_upper
+        );
+        assert!(r3.at_p_min > 100, "{}: guard not engaged", case.name);
+        assert!(r3.contact_lower + r3.contact_upper > 100, "{}: no contact", case.name);
+        assert_bitwise_equal(&r3.rows, &r2.rows, &format!("{}: FMI 3.0 vs 2.0", case.name));
+    }
+}

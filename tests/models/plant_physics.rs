@@ -6,6 +6,8 @@ use knuckle::plant::compensator::{compensator, PcHint};
 use knuckle::plant::rhs::{self, Eval};
 use knuckle::plant::KnuckleCylinder;
 
+#[path = "support/dissipation.rs"]
+mod dissipation;
 #[path = "support/scenario.rs"]
 mod scenario;
 use scenario::{run_closed_loop, FixedGain, Path, Segment};
@@ -245,18 +247,7 @@ fn compensator_bound_no_cavitation_and_dissipation_in_closed_loop() {
         p_chamber_min = p_chamber_min.min(m.out.p_a2).min(m.out.p_b2);
         p_line_min = p_line_min.min(m.out.p_a1).min(m.out.p_b1);
         // §8.11: every orifice dissipates: dp * Q >= 0
-        let q_in = e.q_pa + e.q_pb;
-        let powers = [
-            (p_s - e.p_p) * q_in,
-            (e.p_p - e.p_load) * q_in,
-            m.out.p_b1 * e.q_bt,
-            m.out.p_a1 * e.q_at,
-            (m.out.p_a1 - m.out.p_a2) * e.q_a12,
-            (m.out.p_b1 - m.out.p_b2) * e.q_b12,
-            m.out.p_a1 * e.q_bla,
-            m.out.p_b1 * e.q_blb,
-            e.f_fr * e.v,
-        ];
+        let powers = dissipation::powers(m, e).map(|(_, pw)| pw);
         for pw in powers {
             worst_orifice_power = worst_orifice_power.min(pw);
         }
