@@ -182,9 +182,6 @@ impl Case {
         self.params.push((name, v));
         self
     }
-    fn f_ext_max(&self) -> f64 {
-        self.force.iter().map(|f| f.1.abs()).fold(0.0, f64::max)
-    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -192,21 +189,23 @@ impl Case {
 
 /// The end-stop penetration bound. The end stops are one-sided penalty springs with a damper
 /// that only resists motion into the stop (spec §4.3: F_es = −k_es δ − c_es ẋ while moving in,
-/// δ the penetration). Over a penetration the damper only takes energy out, so the energy
-/// balance of the boom (kinetic energy ½ I_K ω², the cylinder force doing work along x) gives
-/// ½ k_es δ² <= E_0 + F δ, with E_0 the kinetic energy at contact and F the largest force that
-/// pushes the rod into the stop meanwhile:
+/// δ the penetration). The damper only takes energy out, so the energy balance of the boom
+/// (kinetic energy ½ I_K ω², the cylinder force doing work along x, dx = h dβ) from the last
+/// communication point before the contact, at a gap g from the stop with kinetic energy E, to
+/// the deepest point gives ½ k_es δ² <= E + F (g + δ), with F the largest force that pushes
+/// the rod towards the stop meanwhile:
 ///
-///   δ <= F/k_es + sqrt((F/k_es)² + 2 E_0/k_es).
+///   δ <= F/k_es + sqrt((F/k_es)² + 2 (E + F g)/k_es).
 ///
-/// Into the retracted stop (x < 0) F = p_B,max A_a − p_min A + |F_ext|max + G + F_c, into the
-/// extended one (x > s) F = p_A,max A − p_min A_a + |F_ext|max + G + F_c: the driving chamber
-/// at its highest pressure so far, the other at p_min, the largest external force, the largest
-/// gravity force |M_g|/h so far (G) and the Coulomb friction (it pushes into the stop on a
-/// rebound). E_0 is the largest ½ I_K ω² so far. With the defaults and every pressure below
-/// 300 bar (p_cr + Δp_cb), |F_ext| <= 80 kN and the boom at the flow-limited speeds this is
-/// 15-17 mm; without an end stop the rod goes on until the chamber volume floor or the
-/// linkage stops it (some 30-120 mm).
+/// Into the retracted stop (x < 0) F = p_B A_a − p_min A + |F_ext| + |M_g|/h + F_c, into the
+/// extended one (x > s) F = p_A A − p_min A_a + |F_ext| + |M_g|/h + F_c: the driving chamber at
+/// its highest pressure, the other at p_min, the external force, the gravity force and the
+/// Coulomb friction (which pushes into the stop on a rebound), each the largest seen over the
+/// contact (the last communication point before it included). The pressures are sampled at the
+/// communication points only, so this is the bound at those points. In the campaign it is
+/// 5-26 mm (mostly the static part F/k_es: 200 bar on the annulus is 3.9 mm); the rod reaches
+/// 30-45 % of it; without an end stop it goes on until the chamber's volume floor or the
+/// linkage stops it, beyond the bound.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Bound {
     k_es: f64,
@@ -215,36 +214,48 @@ pub struct Bound {
     a_a: f64,
     p_min: f64,
     f_c: f64,
+    stroke: f64,
+    // over the current contact, from the last communication point before it
+    p_a: f64,
+    p_b: f64,
+    g: f64,
     f_ext: f64,
-    p_a_max: f64,
-    p_b_max: f64,
-    g_max: f64,
-    e_max: f64,
+    e0: f64,
+    gap_lower: f64,
+    gap_upper: f64,
 }
 
 impl Bound {
-    fn update(&mut self, out: &[f64]) {
-        self.p_a_max = self.p_a_max.max(out[o("p_A")]);
-        self.p_b_max = self.p_b_max.max(out[o("p_B")]);
-        self.g_max = self.g_max.max((out[o("M_g")] / out[o("h_arm")]).abs());
-        let w = out[o("omega")];
-        self.e_max = self.e_max.max(0.5 * self.i_k * w * w);
+    /// Take the outputs after a step whose F_ext was `f`.
+    fn observe(&mut self, out: &[f64], f: f64) {
+        let x = out[o("x")];
+        let g = (out[o("M_g")] / out[o("h_arm")]).abs();
+        if (0.0..=self.stroke).contains(&x) {
+            // out of contact: a contact would start from here
+            let w = out[o("omega")];
+            (self.p_a, self.p_b, self.g, self.f_ext) = (out[o("p_A")], out[o("p_B")], g, f.abs());
+            self.e0 = 0.5 * self.i_k * w * w;
+            (self.gap_lower, self.gap_upper) = (x, self.stroke - x);
+        } else {
+            self.p_a = self.p_a.max(out[o("p_A")]);
+            self.p_b = self.p_b.max(out[o("p_B")]);
+            self.g = self.g.max(g);
+            self.f_ext = self.f_ext.max(f.abs());
+        }
     }
-    fn delta(&self, f: f64) -> f64 {
+    fn delta(&self, f: f64, gap: f64) -> f64 {
         let s = f / self.k_es;
-        s + (s * s + 2.0 * self.e_max / self.k_es).sqrt()
+        s + (s * s + 2.0 * (self.e0 + f * gap) / self.k_es).sqrt()
     }
     /// The bound on the penetration of the retracted stop (x >= −this) [m].
     pub fn lower(&self) -> f64 {
-        self.delta(
-            self.p_b_max * self.a_a - self.p_min * self.a + self.f_ext + self.g_max + self.f_c,
-        )
+        let f = self.p_b * self.a_a - self.p_min * self.a + self.f_ext + self.g + self.f_c;
+        self.delta(f, self.gap_lower)
     }
     /// The bound on the penetration of the extended stop (x <= s + this) [m].
     pub fn upper(&self) -> f64 {
-        self.delta(
-            self.p_a_max * self.a - self.p_min * self.a_a + self.f_ext + self.g_max + self.f_c,
-        )
+        let f = self.p_a * self.a - self.p_min * self.a_a + self.f_ext + self.g + self.f_c;
+        self.delta(f, self.gap_upper)
     }
 }
 
@@ -367,6 +378,8 @@ pub struct Report {
     pub pen_upper: f64,
     pub bound_lower: f64,
     pub bound_upper: f64,
+    /// The largest penetration / bound over the contact steps.
+    pub worst_ratio: f64,
     /// Steps whose command was beyond ±1 (clipped by the plant).
     pub clipped: usize,
     /// States probed through Model Exchange.
@@ -413,9 +426,10 @@ pub fn run<P: CsPlant>(p: &P, case: &Case, probe: Option<&MeProbe>) -> Result<Re
         a_a: par("A_a")?,
         p_min,
         f_c: par("F_c")?,
-        f_ext: case.f_ext_max(),
+        stroke,
         ..Bound::default()
     };
+    bound.observe(&p.get(&outs)?, at(&case.force, 0.0));
     let mut m = twin(&case.params);
     let mut r = Report {
         p_max: f64::MIN,
@@ -477,10 +491,11 @@ pub fn run<P: CsPlant>(p: &P, case: &Case, probe: Option<&MeProbe>) -> Result<Re
             }
         }
         // end stops
-        bound.update(out);
+        bound.observe(out, f);
         x = out[o("x")];
         if x < 0.0 {
             r.contact_lower += 1;
+            r.worst_ratio = r.worst_ratio.max(-x / bound.lower());
             if -x > r.pen_lower {
                 (r.pen_lower, r.bound_lower) = (-x, bound.lower());
             }
@@ -493,6 +508,7 @@ pub fn run<P: CsPlant>(p: &P, case: &Case, probe: Option<&MeProbe>) -> Result<Re
             }
         } else if x > stroke {
             r.contact_upper += 1;
+            r.worst_ratio = r.worst_ratio.max((x - stroke) / bound.upper());
             if x - stroke > r.pen_upper {
                 (r.pen_upper, r.bound_upper) = (x - stroke, bound.upper());
             }

@@ -20,7 +20,7 @@ fn the_plant_under_controllers_that_misbehave() {
         let r = run(&i, &case, Some(&probe)).unwrap_or_else(|e| panic!("{e}"));
         lines.push(format!(
             "{:55} {:6} steps, at p_min {:6} [p_A1 {} p_B1 {} p_A {} p_B {}], contact {} / {}, \
-             penetration {:.2} / {:.2} mm (bounds {:.2} / {:.2} mm), clipped {}, p_max {:.0} bar",
+             penetration {:.2} / {:.2} mm (bounds {:.2} / {:.2} mm, worst {:.0} %), clipped {}, p_max {:.0} bar",
             case.name,
             r.steps,
             r.at_p_min,
@@ -34,6 +34,7 @@ fn the_plant_under_controllers_that_misbehave() {
             1e3 * r.pen_upper,
             1e3 * r.bound_lower,
             1e3 * r.bound_upper,
+            100.0 * r.worst_ratio,
             r.clipped,
             r.p_max / 1e5
         ));
@@ -46,6 +47,7 @@ fn the_plant_under_controllers_that_misbehave() {
         total.contact_upper += r.contact_upper;
         total.clipped += r.clipped;
         total.probes += r.probes;
+        total.worst_ratio = total.worst_ratio.max(r.worst_ratio);
     }
     for l in &lines {
         println!("{l}");
@@ -53,8 +55,16 @@ fn the_plant_under_controllers_that_misbehave() {
     let t = &total;
     println!(
         "total {} steps: {} at p_min {:?}, {} in the retracted and {} in the extended stop, {} \
-         commands clipped, {} states probed through Model Exchange",
-        t.steps, t.at_p_min, t.at_p_min_each, t.contact_lower, t.contact_upper, t.clipped, t.probes
+         commands clipped, {} states probed through Model Exchange, deepest penetration {:.0} % of \
+         its bound",
+        t.steps,
+        t.at_p_min,
+        t.at_p_min_each,
+        t.contact_lower,
+        t.contact_upper,
+        t.clipped,
+        t.probes,
+        100.0 * t.worst_ratio
     );
     // The guard and both stops were engaged: every pressure sat at p_min in some steps, and
     // the rod was in either stop for some steps.

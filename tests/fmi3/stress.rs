@@ -180,7 +180,15 @@ fn the_plant_under_controllers_that_misbehave_in_fmi3() {
             case.name, r3.steps, r3.at_p_min, r3.contact_lower, r3.contact_upper
         );
         assert!(r3.at_p_min > 100, "{}: guard not engaged", case.name);
-        assert!(r3.contact_lower + r3.contact_upper > 100, "{}: no contact", case.name);
-        assert_bitwise_equal(&r3.rows, &r2.rows, &format!("{}: FMI 3.0 vs 2.0", case.name));
+        assert!(
+            r3.contact_lower + r3.contact_upper > 100,
+            "{}: no contact",
+            case.name
+        );
+        assert_bitwise_equal(
+            &r3.rows,
+            &r2.rows,
+            &format!("{}: FMI 3.0 vs 2.0", case.name),
+        );
     }
 }
