@@ -1,4 +1,4 @@
-"""Command line: ``python -m knuckle_cosim {run,scenarios,figures,validate,system,sweep,studies} [--help]``.
+"""Command line: ``python -m knuckle_cosim {run,scenarios,figures,validate,system,sweep,studies,gym} [--help]``.
 
 A bad argument or a parameter the FMU refuses ends in one line on stderr and exit status 2
 (a failure of an FMU call during a run: one line, exit status 1); ``--debug`` shows the traceback.
@@ -102,7 +102,7 @@ def build_parser():
     r.add_argument("--list", action="store_true", help="list the variables of both FMUs (fmpy dump) and exit")
     r.set_defaults(func=cmd_run)
 
-    from . import linearize, me_loop, studies, sweep, system
+    from . import gym_env, linearize, me_loop, studies, sweep, system
 
     # (command, module with add_arguments/run and a docstring, help line, returns an exit status)
     commands = [
@@ -114,6 +114,7 @@ def build_parser():
         ("studies", studies, "the adaptation-gain map and the robustness study on Dask", True),
         ("linearize", linearize, "A, B, C, D of the plant, its modes and Bode plots", False),
         ("me-loop", me_loop, "the closed loop with the plant in Model Exchange (solve_ivp)", False),
+        ("gym", gym_env, "the plant as a Gymnasium environment: example policies, --bench", True),
     ]
     for name, module, help_text, returns_status in commands:
         p = sub.add_parser(name, parents=[common], help=help_text, description=module.__doc__,
