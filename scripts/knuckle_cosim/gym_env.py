@@ -257,7 +257,6 @@ def bench(fmi="2", h=0.01, steps=20000, repeat=3):
 
     path = PLANT_FMU3 if str(fmi) == "3" else PLANT_FMU
     actions = np.random.default_rng(0).uniform(-1, 1, size=(steps, 1))
-    res = {}
 
     # the plain fmpy loop: the Python overhead of a co-simulation loop of this plant
     md = read_model_description(str(path))
@@ -276,56 +275,54 @@ def bench(fmi="2", h=0.01, steps=20000, repeat=3):
     f.exitInitializationMode()
     vr_u, vr_obs = [vr["u"]], [vr[n] for n in OUTPUTS]
     state = f.getFMUState() if make is FMU3Slave else f.getFMUstate()
-    best = np.inf
-    for _ in range(repeat):
-        (f.setFMUState if make is FMU3Slave else f.setFMUstate)(state)
-        w0 = time.perf_counter()
+    restore = f.setFMUState if make is FMU3Slave else f.setFMUstate
+    import ctypes
+
+    do = getattr(f.dll, "fmi3DoStep" if make is FMU3Slave else "fmi2DoStep")
+    tail = ((True, *[ctypes.byref(ctypes.c_bool()) for _ in range(3)], ctypes.byref(ctypes.c_double()))
+            if make is FMU3Slave else (1,))
+
+    def fmpy_loop():
+        restore(state)
         for k in range(steps):
             set_(vr_u, [float(actions[k, 0])])
             f.doStep(k * h, h)
             get(vr_obs)
-        best = min(best, time.perf_counter() - w0)
-    res["fmpy_loop_steps_per_s"] = steps / best
-    # the FMU's own share: the same steps through the raw fmi2DoStep alone (ctypes, no Python
-    # wrapper, no get/set)
-    import ctypes
 
-    do = getattr(f.dll, "fmi3DoStep" if make is FMU3Slave else "fmi2DoStep")
-    best = np.inf
+    def do_step_only():
+        # the FMU's own share: the same steps through the raw doStep alone (ctypes, no get/set)
+        restore(state)
+        for k in range(steps):
+            do(f.component, k * h, h, *tail)
+
+    env = KnuckleCylinderEnv(fmi=fmi, h=h, episode_s=steps * h)
+
+    def env_loop():
+        env.reset(seed=0)
+        for k in range(steps):
+            env.step(actions[k])
+
+    # interleaved, best of `repeat` each: the machine's load changes from run to run
+    runs = {"fmpy_loop": fmpy_loop, "do_step_only": do_step_only, "env": env_loop}
+    best = dict.fromkeys(runs, np.inf)
     for _ in range(repeat):
-        (f.setFMUState if make is FMU3Slave else f.setFMUstate)(state)
-        w0 = time.perf_counter()
-        if make is FMU3Slave:
-            flags = (ctypes.c_bool * 3)()
-            last = ctypes.c_double()
-            for k in range(steps):
-                do(f.component, ctypes.c_double(k * h), ctypes.c_double(h), ctypes.c_bool(True),
-                   ctypes.byref(flags, 0), ctypes.byref(flags, 1), ctypes.byref(flags, 2), ctypes.byref(last))
-        else:
-            for k in range(steps):
-                do(f.component, ctypes.c_double(k * h), ctypes.c_double(h), 1)
-        best = min(best, time.perf_counter() - w0)
-    res["do_step_only_steps_per_s"] = steps / best
+        for name, fn in runs.items():
+            w0 = time.perf_counter()
+            fn()
+            best[name] = min(best[name], time.perf_counter() - w0)
+    res = {f"{name}_steps_per_s": steps / w for name, w in best.items()}
     f.terminate()
     f.freeInstance()
-
+    env.close()
     for mode in ("fmu-state", "reinstantiate"):
         env = KnuckleCylinderEnv(fmi=fmi, h=h, episode_s=steps * h, reset_mode=mode)
         walls = []
-        for _ in range(repeat):
+        for _ in range(max(repeat, 5)):
+            env.step(actions[0])
             w0 = time.perf_counter()
             env.reset(seed=0)
             walls.append(time.perf_counter() - w0)
         res[f"reset_{mode}_ms"] = 1e3 * min(walls)
-        if mode == "fmu-state":
-            best = np.inf
-            for _ in range(repeat):
-                env.reset(seed=0)
-                w0 = time.perf_counter()
-                for k in range(steps):
-                    env.step(actions[k])
-                best = min(best, time.perf_counter() - w0)
-            res["env_steps_per_s"] = steps / best
         env.close()
     res["env_over_fmpy_loop"] = res["env_steps_per_s"] / res["fmpy_loop_steps_per_s"]
     return res

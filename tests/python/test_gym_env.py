@@ -193,3 +193,12 @@ def test_the_command_line_runs_both_policies(fmus, capsys):
     assert cli.main(["gym", "--policy", "fixed", "--episode-s", "4"]) == 0
     out = capsys.readouterr().out
     assert "random policy, 100 steps" in out and "fixed policy, 400 steps" in out
+
+
+def test_the_benchmark_prints_its_figures(fmus):
+    r = gym_env.bench(steps=200, repeat=1)
+    for k in ("env_steps_per_s", "fmpy_loop_steps_per_s", "do_step_only_steps_per_s",
+              "reset_fmu-state_ms", "reset_reinstantiate_ms", "env_over_fmpy_loop"):
+        assert np.isfinite(r[k]) and r[k] > 0, k
+    # restoring the FMU state does not unpack and load the FMU again
+    assert r["reset_fmu-state_ms"] < r["reset_reinstantiate_ms"]
