@@ -249,8 +249,9 @@ def run_episode(env, policy, seed=None):
 def bench(fmi="2", h=0.01, steps=20000, repeat=3):
     """Steps per second of the environment (random policy, pre-drawn actions) against the same
     calls made directly through fmpy (``FMU2Slave.setReal``/``doStep``/``getReal`` of u and the
-    observation, a plain Python loop), and the wall time of one reset in each mode. Best of
-    ``repeat``; returns a dict of the figures."""
+    outputs, a plain Python loop), the raw doStep calls alone, and a no-op pair of fmpy calls
+    (``setReal``/``getReal`` of no variable), interleaved, best of ``repeat``; and the wall time
+    of one reset in each mode. Returns a dict of the figures."""
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
     from fmpy.fmi3 import FMU3Slave
@@ -289,6 +290,13 @@ def bench(fmi="2", h=0.01, steps=20000, repeat=3):
             f.doStep(k * h, h)
             get(vr_obs)
 
+    def noop_pair():
+        # two fmpy calls into the FMU that do no work (set and get of no variable): the cost of
+        # Python and fmpy per call pair, the baseline of the overhead
+        for k in range(steps):
+            set_([], [])
+            get([])
+
     def do_step_only():
         # the FMU's own share: the same steps through the raw doStep alone (ctypes, no get/set)
         restore(state)
@@ -303,7 +311,7 @@ def bench(fmi="2", h=0.01, steps=20000, repeat=3):
             env.step(actions[k])
 
     # interleaved, best of `repeat` each: the machine's load changes from run to run
-    runs = {"fmpy_loop": fmpy_loop, "do_step_only": do_step_only, "env": env_loop}
+    runs = {"fmpy_loop": fmpy_loop, "do_step_only": do_step_only, "noop_pair": noop_pair, "env": env_loop}
     best = dict.fromkeys(runs, np.inf)
     for _ in range(repeat):
         for name, fn in runs.items():
@@ -347,7 +355,8 @@ def run(a):
         r = bench(a.fmi, a.h)
         print(f"env {r['env_steps_per_s']:.0f} steps/s, plain fmpy loop {r['fmpy_loop_steps_per_s']:.0f} "
               f"steps/s (ratio {r['env_over_fmpy_loop']:.2f}), the raw doStep calls alone "
-              f"{r['do_step_only_steps_per_s']:.0f} steps/s; reset through the FMU state "
+              f"{r['do_step_only_steps_per_s']:.0f} steps/s, a no-op fmpy call pair "
+              f"{r['noop_pair_steps_per_s']:.0f} /s; reset through the FMU state "
               f"{r['reset_fmu-state_ms']:.3f} ms, by instantiating again {r['reset_reinstantiate_ms']:.1f} ms")
         return 0
     env = KnuckleCylinderEnv(fmi=a.fmi, h=a.h, episode_s=a.episode_s, task=a.task)

@@ -197,7 +197,7 @@ def test_the_command_line_runs_both_policies(fmus, capsys):
 
 def test_the_benchmark_prints_its_figures(fmus):
     r = gym_env.bench(steps=200, repeat=1)
-    for k in ("env_steps_per_s", "fmpy_loop_steps_per_s", "do_step_only_steps_per_s",
+    for k in ("env_steps_per_s", "fmpy_loop_steps_per_s", "do_step_only_steps_per_s", "noop_pair_steps_per_s",
               "reset_fmu-state_ms", "reset_reinstantiate_ms", "env_over_fmpy_loop"):
         assert np.isfinite(r[k]) and r[k] > 0, k
     # restoring the FMU state does not unpack and load the FMU again
