@@ -202,10 +202,11 @@ impl Case {
 /// its highest pressure, the other at p_min, the external force, the gravity force and the
 /// Coulomb friction (which pushes into the stop on a rebound), each the largest seen over the
 /// contact (the last communication point before it included). The pressures are sampled at the
-/// communication points only, so this is the bound at those points. In the campaign it is
-/// 5-26 mm (mostly the static part F/k_es: 200 bar on the annulus is 3.9 mm); the rod reaches
-/// 30-45 % of it; without an end stop it goes on until the chamber's volume floor or the
-/// linkage stops it, beyond the bound.
+/// communication points only, so this is the bound at those points. At the deepest points of the
+/// campaign it is 9-31 mm (twice the static part F/k_es, the load of a suddenly applied force,
+/// and more; 200 bar on the annulus alone is 3.9 mm static); the rod reaches at most 51 % of it.
+/// Without an end stop it goes on until the chamber's volume floor or the linkage stops it,
+/// beyond the bound.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Bound {
     k_es: f64,
