@@ -95,7 +95,7 @@ pub(super) fn variables() -> Vec<Var<KnuckleCylinder>> {
         real V_A1: parameter, "m3" / "L", min 1e-7, max 1.0, "Volume of line A1 (valve to CBV block)" => p.v_a1;
         real V_B1: parameter, "m3" / "L", min 1e-7, max 1.0, "Volume of line B1 (valve to CBV block)" => p.v_b1;
         real p_lam: parameter, "Pa" / "bar", min 1.0, max 1e7, "Laminar-transition pressure of the orifice regularisation" => p.p_lam;
-        real p_min: parameter, "Pa" / "bar", min -1e5, max 1e6, "Lowest allowed pressure (cavitation guard)" => p.p_min;
+        real p_min: parameter, "Pa" / "bar", min -1e5, max 0.0, "Lowest allowed pressure (cavitation guard), gauge; at most the tank pressure 0: a floor above it would hold a draining line while oil still left it for the tank" => p.p_min;
         // ---- supply, compensator, directional valve (§2.4)
         real Q_max: parameter, "m3/s" / "L/min", min 1e-6, max 1.0, "Nominal valve flow at full spool and p_set metering drop (paper Table 1)" => p.q_max;
         real p_set: parameter, "Pa" / "bar", min 1e3, max 1e8, "Compensator spring setting (metering pressure drop)" => p.p_set;

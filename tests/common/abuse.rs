@@ -6,6 +6,8 @@
 //! * the step answered OK and every output and state derivative is finite;
 //! * every pressure (p_A1, p_B1, p_A, p_B) is >= p_min, and one at p_min does not fall further
 //!   (its `der(...)` is >= 0: the guard's "no further fall");
+//! * a line (p_A1, p_B1) at p_min loses no oil to the tank (meter-out and bleed flows <= 0):
+//!   the guard may hold a pressure but must not make the oil that would leave it;
 //! * the counterbalance openings are in [0, 1];
 //! * the stroke is within the end-stop penetration bound [`Bound`];
 //! * no orifice generates power (Δp·Q >= 0 for every orifice and F_fr·v >= 0, the check of the
@@ -554,6 +556,17 @@ pub fn run<P: CsPlant>(p: &P, case: &Case, probe: Option<&MeProbe>) -> Result<Re
         for (name, pw) in dissipation::powers(&m, &e) {
             if pw < 0.0 {
                 return Err(format!("{}: {name} generates power: {pw} W", who(t1)));
+            }
+        }
+        // A line held at p_min loses no oil to the tank: the guard keeps a pressure from falling
+        // but must not create the oil that would then leave through the meter-out or the bleed.
+        for (name, io, q) in [("p_A1", 6, e.q_at + e.q_bla), ("p_B1", 7, e.q_bt + e.q_blb)] {
+            if out[io] == p_min && q > 0.0 {
+                return Err(format!(
+                    "{}: {name} is held at p_min = {p_min} Pa while {q} m3/s flow from it to the \
+                     tank",
+                    who(t1)
+                ));
             }
         }
         if let (Some(pr), false) = (probe, low.is_empty()) {

@@ -85,3 +85,18 @@ fn the_plant_under_controllers_that_misbehave() {
     );
     assert!(t.clipped >= 1000, "only {} commands beyond +-1", t.clipped);
 }
+
+/// A cavitation floor above the tank pressure is refused: with p_min = +2 bar the guard held a
+/// line at 2 bar while its meter-out and bleed still drained it to the tank (oil made from
+/// nothing; the campaign's check "a line held at p_min loses no oil to the tank" found it).
+#[test]
+fn a_cavitation_floor_above_the_tank_pressure_is_refused() {
+    let i = Inst::new(plant(), "p_min");
+    i.ok(i.setup(0.0, None), "fmi2SetupExperiment");
+    let s = i.set_real(&[plant().vr("p_min")], &[2e5]);
+    i.expect(s, common::ERROR, "fmi2SetReal", &["p_min", "maximum 0"]);
+    // the tank pressure itself and below it (a vapour pressure in gauge terms) are fine
+    for p_min in [0.0, -0.9e5] {
+        Inst::initialized(plant(), "p_min", &[("p_min", p_min)]);
+    }
+}
