@@ -173,6 +173,11 @@ def test_cvode_keeps_the_guard(plant_fmu, p_min, case):
     assert max(np.mean(rec[p] <= p_min + P_TOL) for p in PRESSURES) > 0.01
 
 
+# scipy 1.17.1's BDF allocates its difference table with np.empty and subtracts a row it has
+# not written yet on its first steps: depending on what the memory held, numpy warns "invalid
+# value encountered in subtract" (seen once, in the high-gain P run, depending on test order);
+# the row is overwritten before it is used, and the solution is checked finite below.
+@pytest.mark.filterwarnings("ignore:invalid value encountered in subtract:RuntimeWarning")
 @pytest.mark.parametrize("case", CASES, ids=lambda c: c[0])
 def test_bdf_keeps_the_guard(plant_fmu, p_min, case):
     rec = run_bdf(plant_fmu, case)
