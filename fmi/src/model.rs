@@ -201,6 +201,9 @@ pub struct Var<M> {
     pub derivative_of: Option<&'static str>,
     /// Nominal value (magnitude) of a Real variable; the solver scales a state by it.
     pub nominal: Option<f64>,
+    /// For an FMI 2.0 alias: the name of the declared variable whose value reference (and so
+    /// whose value) this one shares (see [`Var::alias_of`]).
+    pub alias_of: Option<&'static str>,
     pub access: Access<M>,
 }
 
@@ -228,6 +231,7 @@ impl<M> Var<M> {
             depends_on: &[],
             derivative_of: None,
             nominal: None,
+            alias_of: None,
             access,
         }
     }
@@ -334,6 +338,18 @@ impl<M> Var<M> {
     /// Nominal value (FMI `nominal`): the scale of the variable, > 0.
     pub fn nominal(mut self, nominal: f64) -> Self {
         self.nominal = Some(nominal);
+        self
+    }
+    /// Declare this variable an alias of the declared variable `target` (FMI 2.0 §2.2.7): it
+    /// gets the value reference of `target`, and the instance serves that value reference
+    /// through `target`'s declaration, so the alias must have its type and read the same
+    /// field. Aliases come after every other declaration. The description derivation refuses
+    /// the alias sets the standard forbids (two settable variables, two start values, two
+    /// variabilities or units: [`crate::describe::rules`]), and the FMI 3.0 edition refuses
+    /// every alias (3.0 value references are unique, and this layer writes no `<Alias>`
+    /// element): a model that declares one has no 3.0 edition.
+    pub fn alias_of(mut self, target: &'static str) -> Self {
+        self.alias_of = Some(target);
         self
     }
     /// Make a Real variable discrete (changes only at communication points).

@@ -1869,104 +1869,265 @@ fn fmi3_required_intermediate_variables_are_refused() {
     assert_eq!(log.len(), 2);
 }
 
-/// FMI 2.0: every Enumeration variable gets an Integer alias (same value reference, same
-/// causality, variability, initial, range and start), derived by the layer from the one
-/// declaration and listed after the declared variables; fmi2SetInteger through it is the
-/// Enumeration's own Set. The 3.0 edition has none.
-#[test]
-fn enumerations_get_an_integer_alias_in_fmi2_only() {
-    let (xml, _) = fmi::describe::<Toy>().unwrap();
-    let md = fmi::md::read(&xml).unwrap();
-    let vars = &md.model_variables.variables;
-    assert_eq!(vars.len(), Toy::variables().len() + 1, "one alias: mode");
-    let alias = vars.last().unwrap();
-    assert!(xml.contains("<ScalarVariable name=\"mode_int\" valueReference=\"5\" description=\"speed as an Integer, for importers without enumerations (alias of mode): 1 = slow, 2 = fast\" causality=\"parameter\" variability=\"fixed\" initial=\"exact\">\n      <Integer min=\"1\" max=\"2\" start=\"2\"/>"), "{xml}");
-    assert_eq!(
-        md.variable("mode").unwrap().value_reference,
-        alias.value_reference
-    );
-    // the declared variables keep their indices: nothing in the ModelStructure names the alias
-    // (a parameter), and the 3.0 edition is written without it
-    let (xml3, _) = fmi::describe3::<Toy>().unwrap();
-    assert!(!xml3.contains("mode_int"), "{xml3}");
-    assert_eq!(
-        fmi::md::fmi3::read(&xml3)
-            .unwrap()
-            .model_variables
-            .variables
-            .len(),
-        Toy::variables().len() + 1,
-        "the declared variables and time"
-    );
-    // Set through the alias's type (fmi2SetInteger at its value reference), Get through both
-    let (mut i, _) = toy();
-    let set = |i: &mut Instance<Toy>, v| {
-        i.set(
-            "fmi2SetInteger",
-            Kind::Integer,
-            &[alias.value_reference],
-            &|_| Value::Integer(v),
-        )
-    };
-    assert_eq!(set(&mut i, 3), Status::Error, "outside the alias's max 2");
-    let (mut i, _) = toy();
-    assert_eq!(set(&mut i, 1), Status::Ok);
-    assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
-    assert_eq!(i.enter_initialization_mode(), Status::Ok);
-    let mut got = 0;
-    i.get("fmi2GetInteger", Kind::Integer, &[5], &mut |_, g| {
-        if let Got::Integer(x) = g {
-            got = x
-        }
-    });
-    assert_eq!(got, 1);
+/// The toy of the alias rules: `u` (input), `y` (output, m), `k` (parameter), `mode`
+/// (Enumeration parameter), `n` (Integer parameter), and then the alias (or misplaced
+/// declaration) of case `C`, planted through the declaration API ([`Var::alias_of`]).
+#[derive(Clone, Default, Serialize, Deserialize)]
+struct Aliased<const C: u8> {
+    u: f64,
+    y: f64,
+    k: f64,
+    mode: i32,
+    n: i32,
 }
 
-/// A declared variable that takes the name of an Enumeration's Integer alias is refused when
-/// the description is derived.
-#[test]
-fn an_alias_name_that_is_taken_is_refused() {
-    #[derive(Clone, Default, Serialize, Deserialize)]
-    struct Clash {
-        mode: i32,
-        n: i32,
+impl<const C: u8> Model for Aliased<C> {
+    fn info() -> ModelInfo {
+        ModelInfo {
+            model_name: "Aliased",
+            model_identifier: "Aliased",
+            description: "variables and one alias",
+            ..Toy::info()
+        }
     }
-    impl Model for Clash {
-        fn info() -> ModelInfo {
-            ModelInfo {
-                model_name: "Clash",
-                model_identifier: "Clash",
-                description: "an enumeration and a variable named like its alias",
-                ..Toy::info()
+    fn units() -> fmi::Units {
+        Toy::units()
+    }
+    fn variables() -> Vec<Var<Self>> {
+        type V<const C: u8> = Var<Aliased<C>>;
+        let u = || V::<C>::real("u", "input", |m| m.u, |m, v| m.u = v).input();
+        let y = || V::<C>::real("y", "output", |m| m.y, |m, v| m.y = v).output();
+        let k = || V::<C>::real("k", "gain", |m| m.k, |m, v| m.k = v).parameter();
+        let mode = || {
+            V::<C>::enumeration("mode", "speed", &MODE, |m| m.mode.max(1), |m, v| m.mode = v)
+                .parameter()
+        };
+        let n = || V::<C>::integer("n", "count", |m| m.n, |m, v| m.n = v).parameter();
+        let mut vars = vec![u(), y().unit("m"), k(), mode(), n()];
+        let mut exact_output = u();
+        exact_output.causality = fmi::Causality::Output;
+        exact_output.initial = Some(fmi::Initial::Exact);
+        let mut approx = k();
+        approx.causality = fmi::Causality::CalculatedParameter;
+        approx.initial = Some(fmi::Initial::Approx);
+        let mut extra = match C {
+            // legal in FMI 2.0: an output under a second name
+            0 => vec![y().unit("m")],
+            // two parameters, two inputs, an Enumeration parameter twice (main's law_int)
+            1 => vec![k()],
+            2 => vec![u()],
+            3 => vec![mode()],
+            // a parameter and a calculated parameter with initial approx (settable before
+            // initialization)
+            4 => vec![approx],
+            // an output whose alias is discrete (another variability)
+            5 => vec![y().unit("m").discrete()],
+            // an output whose alias has no unit
+            6 => vec![y()],
+            // an Integer alias of the Enumeration (another type: main's law_int by type)
+            7 => vec![V::<C>::integer("n2", "count", |m| m.mode, |m, v| m.mode = v).parameter()],
+            // a Real alias of an Integer
+            8 => vec![V::<C>::real("n2", "count", |m| m.n as f64, |_, _| {}).local()],
+            // an alias of a name that is not declared, an alias of an alias
+            9 => vec![y().unit("m").alias_of("nothing")],
+            10 => vec![
+                y().unit("m").alias_of("y"),
+                y().unit("m").alias_of("y_alias"),
+            ],
+            // an alias declared before an ordinary variable
+            11 => vec![
+                y().unit("m"),
+                V::<C>::integer("late", "count", |m| m.n, |m, v| m.n = v).parameter(),
+            ],
+            // an output with initial exact (settable before initialization) as an alias of
+            // the input u
+            12 => vec![exact_output],
+            _ => vec![],
+        };
+        // Every case's first extra declaration is the alias (if it is not already one): of
+        // the variable of its name, under the name `<name>_alias`.
+        if let Some(a) = extra.first_mut() {
+            if a.alias_of.is_none() {
+                a.alias_of = Some(match (C, a.name) {
+                    (7, _) => "mode",
+                    (8, _) => "n",
+                    (_, name) => name,
+                });
             }
+            a.name = match C {
+                7 | 8 => "n2",
+                _ => Box::leak(format!("{}_alias", a.name).into_boxed_str()),
+            };
         }
-        fn units() -> fmi::Units {
-            Vec::new()
+        if C == 10 {
+            extra[0].name = "y_alias";
+            extra[1].name = "y_alias2";
         }
-        fn variables() -> Vec<Var<Self>> {
-            vec![
-                Var::<Clash>::enumeration(
-                    "mode",
-                    "speed",
-                    &MODE,
-                    |m| m.mode.max(1),
-                    |m, v| m.mode = v,
-                )
-                .parameter(),
-                Var::<Clash>::integer("mode_int", "count", |m| m.n, |m, v| m.n = v).parameter(),
-            ]
-        }
-        fn initialize(&mut self, _t0: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
-            Ok(())
-        }
-        fn do_step(&mut self, _t: f64, _h: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
-            Ok(())
+        vars.extend(extra);
+        vars
+    }
+    fn initialize(&mut self, _t0: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
+        Ok(())
+    }
+    fn do_step(&mut self, _t: f64, _h: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
+        Ok(())
+    }
+}
+
+/// The 2.0 derivation's refusal of case `C`.
+fn refusal<const C: u8>() -> String {
+    match fmi::model_description::<Aliased<C>>("") {
+        Ok(_) => panic!("case {C}: the 2.0 description was derived"),
+        Err(e) => e.0,
+    }
+}
+
+/// A legal FMI 2.0 alias: the alias has the value reference of its variable and appears in the
+/// ModelStructure as an output; the instance serves the value reference through the
+/// variable's declaration (the alias is not a second entry). The FMI 3.0 edition refuses it:
+/// 3.0 value references are unique.
+#[test]
+fn a_legal_alias_shares_the_value_reference_and_has_no_fmi3_edition() {
+    let md = fmi::model_description::<Aliased<0>>("").unwrap();
+    let vars = &md.model_variables.variables;
+    assert_eq!(vars.len(), 6);
+    assert_eq!(
+        (vars[5].name.as_str(), vars[5].value_reference),
+        ("y_alias", vars[1].value_reference)
+    );
+    let outputs: Vec<u32> = md
+        .model_structure
+        .outputs
+        .as_ref()
+        .unwrap()
+        .unknowns
+        .iter()
+        .map(|u| u.index)
+        .collect();
+    assert_eq!(outputs, [2, 6]);
+    let e = fmi::model_description3::<Aliased<0>>("").unwrap_err();
+    assert_eq!(
+        e.0,
+        "y and y_alias have the same value reference 1; FMI 3.0 requires unique value references (section 2.4.7)"
+    );
+    let (sink, _) = recorder();
+    let mut i = Instance::<Aliased<0>>::new("a", "", false, sink);
+    assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    // value references 0..4 and nothing else
+    let mut got = [0.0];
+    assert_eq!(i.get_real(&[1], &mut got), Status::Ok);
+    let mut none = 0;
+    let s = i.get("fmi2GetReal", Kind::Real, &[5], &mut |_, _| none += 1);
+    assert_eq!(
+        (s, none),
+        (Status::Error, 0),
+        "value reference 5 is not a variable"
+    );
+}
+
+/// FMI 2.0 §2.2.7, planted through the declarations: each forbidden alias set is refused when
+/// the description is derived, with a message that names the variables and the rule.
+#[test]
+fn forbidden_alias_sets_are_refused_naming_the_variables() {
+    let settable = "can all be set with fmi2Set";
+    let cases: [(String, &str); 6] = [
+        (refusal::<1>(), "alias set k, k_alias (Real value reference 2): k and k_alias can all be set with fmi2SetReal; at most one variable of an alias set may be settable (parameter, input, or initial exact/approx) (FMI 2.0 section 2.2.7)"),
+        (refusal::<2>(), "alias set u, u_alias (Real value reference 0): u and u_alias"),
+        (refusal::<3>(), "alias set mode, mode_alias (Integer value reference 3): mode and mode_alias"),
+        (refusal::<4>(), "alias set k, k_alias (Real value reference 2): k and k_alias"),
+        (refusal::<12>(), "alias set u, u_alias (Real value reference 0): u and u_alias"),
+        (refusal::<5>(), "alias set y, y_alias (Real value reference 1): y is Continuous but y_alias is Discrete; the variables of an alias set have one variability (FMI 2.0 section 2.2.7)"),
+    ];
+    for (k, (got, want)) in cases.iter().enumerate() {
+        assert!(got.starts_with(want), "case {k}: {got}");
+        if k < 5 {
+            assert!(got.contains(settable), "case {k}: {got}");
         }
     }
-    let e = fmi::model_description::<Clash>("").unwrap_err();
-    assert!(
-        e.0.contains("mode_int: the name of the Integer alias of Enumeration mode is taken"),
-        "{}",
-        e.0
+    assert_eq!(
+        refusal::<6>(),
+        "alias set y, y_alias (Real value reference 1): y has unit Some(\"m\") but y_alias has unit None; one value has one unit (FMI 2.0 section 2.2.7)"
+    );
+}
+
+/// What the layer itself needs of an alias (it serves the value reference through the
+/// variable's declaration): the same type, a declared variable that is not an alias, and
+/// aliases after every other declaration.
+#[test]
+fn aliases_the_layer_cannot_serve_are_refused() {
+    for (got, want) in [
+        (
+            refusal::<7>(),
+            "n2: alias of mode, a variable of another type",
+        ),
+        (refusal::<8>(), "n2: alias of n, a variable of another type"),
+        (
+            refusal::<9>(),
+            "y_alias: alias of nothing, which is not a declared variable",
+        ),
+        (
+            refusal::<10>(),
+            "y_alias2: alias of y_alias, which is not a declared variable (or is an alias itself)",
+        ),
+        (
+            refusal::<11>(),
+            "late: declared after the alias y_alias; aliases come after every other variable",
+        ),
+    ] {
+        assert!(got.starts_with(want), "{got}");
+    }
+}
+
+/// The rules that no declaration of this layer can break alone (every non-constant variable
+/// with a start value is settable here, and the layer declares no constants), checked on a
+/// derived description edited by hand: two start values without two setters, two constants
+/// with different start values; and the 3.0 rules on a 3.0 description: the independent
+/// variable at a taken value reference, or with a start value.
+#[test]
+fn the_alias_rules_on_edited_descriptions() {
+    use fmi::describe::rules::{check_alias_sets, check_value_references3};
+    use fmi::md::{fmi3, Variability, VariableKind};
+    let legal = fmi::model_description::<Aliased<0>>("").unwrap();
+    assert_eq!(check_alias_sets(&legal), Ok(()));
+    let mut md = legal.clone();
+    for i in [1, 5] {
+        let VariableKind::Real(r) = &mut md.model_variables.variables[i].kind else {
+            panic!()
+        };
+        r.start = Some(1.0);
+    }
+    assert_eq!(
+        check_alias_sets(&md).unwrap_err().0,
+        "alias set y, y_alias (Real value reference 1): y and y_alias all have a start attribute; at most one non-constant variable of an alias set may have one (FMI 2.0 section 2.2.7)"
+    );
+    let mut md = legal.clone();
+    for i in [1, 5] {
+        let v = &mut md.model_variables.variables[i];
+        v.variability = Variability::Constant;
+        let VariableKind::Real(r) = &mut v.kind else {
+            panic!()
+        };
+        r.start = Some(i as f64);
+    }
+    assert_eq!(
+        check_alias_sets(&md).unwrap_err().0,
+        "alias set y, y_alias (Real value reference 1): constants y and y_alias have different start values (FMI 2.0 section 2.2.7)"
+    );
+
+    let toy2 = fmi::model_description::<Toy>("").unwrap();
+    let at = |vr| fmi::describe::fmi3::from_fmi2(&toy2, vr, None, false);
+    assert_eq!(check_value_references3(&at(9)), Ok(()));
+    assert_eq!(
+        check_value_references3(&at(2)).unwrap_err().0,
+        "k and time have the same value reference 2; FMI 3.0 requires unique value references (section 2.4.7)"
+    );
+    let mut md3 = at(9);
+    if let Some(fmi3::Variable::Float64(t)) = md3.model_variables.variables.last_mut() {
+        t.start = Some(0.0);
+    }
+    assert_eq!(
+        check_value_references3(&md3).unwrap_err().0,
+        "time: the independent variable must be a Float64 without a start value (FMI 3.0 section 2.4.7.4)"
     );
 }

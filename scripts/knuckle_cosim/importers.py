@@ -1,7 +1,8 @@
 """The closed loop in two other co-simulation engines: libcosim (PyPI ``libcosimpy``, the engine of
 the Open Simulation Platform) and Ecos (PyPI ``ecospy``), with the control law chosen through
-the controller's Integer alias ``law_int`` of its Enumeration ``law`` (both engines skip FMI 2.0
-Enumeration variables).
+the controller's Integer parameter ``law_int`` (both engines skip FMI 2.0 Enumeration variables,
+so they cannot set ``law``): 0, its default, follows ``law``; 1..5 select that law, overriding
+``law``. The calculated parameter ``law_in_use`` reports the law that runs.
 
 Both engines run the FMI 2.0 co-simulation FMUs at a fixed step ``h``: every step both FMUs
 take their inputs from the other's outputs at the start of the step, then step (a Jacobi
@@ -9,8 +10,9 @@ scheme). So a run here is compared with ``cosim.run_closed_loop(scheme="jacobi")
 law, step and scenario (the FMUs' default parameters).
 
 Each runner returns ``{"t", "x", "u", "z_ff_pos", "z_ff_neg"}`` sampled every ``every`` steps
-(t = every*h, 2*every*h, ..., t_end: the values after those steps), and the law the controller
-reports (``law_int`` read back after the run).
+(t = every*h, 2*every*h, ..., t_end: the values after those steps), the value of ``law_int``
+read back after the run (``"law"``) and the law the controller reports in use
+(``"law_in_use"``).
 
 Ecos's shared library needs ``libtbb.so.12``: the PyPI package ``tbb`` installs it into the
 venv's ``lib/``, which is not on the loader's path, so it is loaded first (``_load_tbb``).
@@ -30,7 +32,8 @@ from .errors import RunError, UserError
 from .fmu import _items
 
 CTRL_OUT = ("u", "z_ff_pos", "z_ff_neg")
-LAW_ALIAS = "law_int"
+LAW_INT = "law_int"
+LAW_IN_USE = "law_in_use"
 
 
 def law_value(law: str, ctrl_fmu=CTRL_FMU) -> int:
@@ -42,9 +45,9 @@ def law_value(law: str, ctrl_fmu=CTRL_FMU) -> int:
     return items[law]
 
 
-def _result(t, x, outs, law):
+def _result(t, x, outs, law, in_use):
     return {"t": np.asarray(t), "x": np.asarray(x),
-            **{k: np.asarray(v) for k, v in zip(CTRL_OUT, outs)}, "law": law}
+            **{k: np.asarray(v) for k, v in zip(CTRL_OUT, outs)}, "law": law, "law_in_use": in_use}
 
 
 def _steps(t_end, h, every):
@@ -71,11 +74,11 @@ def run_libcosim(law: str, t_end: float, h: float = 1e-3, every: int = 1, ctrl_f
     pi = ex.add_local_slave(CosimLocalSlave(str(plant_fmu), "plant"))
     cv = {v.name.decode(): v.reference for v in ex.slave_variables(ci)}
     pv = {v.name.decode(): v.reference for v in ex.slave_variables(pi)}
-    if LAW_ALIAS not in cv:
-        raise RunError(f"libcosim does not list {LAW_ALIAS} of {Path(ctrl_fmu).name}")
+    if LAW_INT not in cv:
+        raise RunError(f"libcosim does not list {LAW_INT} of {Path(ctrl_fmu).name}")
     law_int = law_value(law, ctrl_fmu)
-    if not ex.integer_initial_value(ci, cv[LAW_ALIAS], law_int):
-        raise RunError(f"libcosim refused {LAW_ALIAS} = {law_int}")
+    if not ex.integer_initial_value(ci, cv[LAW_INT], law_int):
+        raise RunError(f"libcosim refused {LAW_INT} = {law_int}")
     ex.connect_real_variables(pi, pv["x"], ci, cv["x"])
     ex.connect_real_variables(ci, cv["u"], pi, pv["u"])
     obs = CosimObserver.create_last_value()
@@ -88,8 +91,8 @@ def run_libcosim(law: str, t_end: float, h: float = 1e-3, every: int = 1, ctrl_f
         t.append(i * every * h)
         x.append(obs.last_real_values(pi, [pv["x"]])[0])
         outs.append(obs.last_real_values(ci, out_vrs))
-    got = obs.last_integer_values(ci, [cv[LAW_ALIAS]])[0]
-    return _result(t, x, np.array(outs).T, got)
+    got, in_use = obs.last_integer_values(ci, [cv[LAW_INT], cv[LAW_IN_USE]])
+    return _result(t, x, np.array(outs).T, got, in_use)
 
 
 def _load_tbb():
@@ -117,7 +120,7 @@ def run_ecos(law: str, t_end: float, h: float = 1e-3, every: int = 1, ctrl_fmu=C
         ss.add_model("plant", str(plant_fmu))
         ss.make_real_connection("plant::x", "controller::x")
         ss.make_real_connection("controller::u", "plant::u")
-        ss.add_parameter_set("law", {f"controller::{LAW_ALIAS}": value})
+        ss.add_parameter_set("law", {f"controller::{LAW_INT}": value})
         with EcosSimulation(structure=ss, step_size=h) as sim:
             sim.init(parameter_set="law")
             t, x, outs = [], [], []
@@ -126,6 +129,7 @@ def run_ecos(law: str, t_end: float, h: float = 1e-3, every: int = 1, ctrl_fmu=C
                 t.append(i * every * h)
                 x.append(sim.get_real("plant::x"))
                 outs.append([sim.get_real(f"controller::{k}") for k in CTRL_OUT])
-            got = sim.get_integer(f"controller::{LAW_ALIAS}")
+            got = sim.get_integer(f"controller::{LAW_INT}")
+            in_use = sim.get_integer(f"controller::{LAW_IN_USE}")
             sim.terminate()
-    return _result(t, x, np.array(outs).T, got)
+    return _result(t, x, np.array(outs).T, got, in_use)

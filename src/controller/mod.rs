@@ -55,6 +55,9 @@ pub struct AdaptiveFeedforward {
     // ---- parameters
     /// Control law.
     pub law: Law,
+    /// Control law as an Integer, for importers without FMI Enumerations: 0 = as `law`, 1..5 =
+    /// the item of that value, which then overrides `law` (see [`AdaptiveFeedforward::active_law`]).
+    pub law_int: i32,
     pub kp: f64,
     pub gamma_mit: f64,
     pub gamma_ss: f64,
@@ -80,6 +83,8 @@ pub struct AdaptiveFeedforward {
     // ---- calculated parameters
     pub k_ff_pos: f64,
     pub k_ff_neg: f64,
+    /// The value of the law in use (1..5, calculated from `law` and `law_int`).
+    pub law_in_use: i32,
 
     // ---- outputs
     pub u: f64,
@@ -113,6 +118,7 @@ impl Default for AdaptiveFeedforward {
             x_ref_ext: 0.52,
             v_ref_ext: 0.0,
             law: Law::default(),
+            law_int: 0,
             kp: 7.0,
             gamma_mit: 200.0,
             gamma_ss: 0.1,
@@ -136,6 +142,7 @@ impl Default for AdaptiveFeedforward {
             u_db_band: 0.001,
             k_ff_pos: 0.0,
             k_ff_neg: 0.0,
+            law_in_use: 0,
             u: 0.0,
             x_ref: x_hi,
             v_ref: 0.0,
@@ -176,6 +183,13 @@ impl AdaptiveFeedforward {
     /// Number of samples so far in which the anti-windup rule froze the adaptation.
     pub fn frozen_samples(&self) -> u64 {
         self.frozen_samples
+    }
+
+    /// The control law in use: the item of `law_int` if it is one (1..5), else `law` (`law_int`
+    /// = 0, its default). Importers that skip FMI Enumerations (libcosim, Ecos) set `law_int`;
+    /// the others set `law` and leave `law_int` at 0.
+    pub fn active_law(&self) -> Law {
+        Law::from_value(self.law_int).unwrap_or(self.law)
     }
 
     /// Time of the current sample (the time the outputs belong to).
@@ -259,13 +273,14 @@ impl AdaptiveFeedforward {
             self.path.at(t - self.t_start)
         };
         let e = x_ref - self.x;
+        let law = self.active_law();
         if let Some(h) = h {
-            let a = laws::adapt(self.law, &self.gains, &mut self.z, e, v_ref, h);
+            let a = laws::adapt(law, &self.gains, &mut self.z, e, v_ref, h);
             if matches!(a, Adaptation::Frozen(_)) {
                 self.frozen_samples += 1;
             }
         }
-        let c = laws::command(self.law, &self.gains, &self.z, e, v_ref);
+        let c = laws::command(law, &self.gains, &self.z, e, v_ref);
         let u = if self.deadband_compensation {
             deadband::compensate(c.u_raw, self.u_db_pos, self.u_db_neg, self.u_db_band)
         } else {
@@ -344,12 +359,16 @@ impl Model for AdaptiveFeedforward {
             real u_db_pos: parameter, "1", min 0.0, max 1.0, "Out-stroke valve deadband u+ (Eq. 28)" => u_db_pos;
             real u_db_neg: parameter, "1", min -1.0, max 0.0, "In-stroke valve deadband u- (Eq. 28)" => u_db_neg;
             real u_db_band: parameter, "1", min 0.0, max 1.0, "Desired closed band u~ around zero command (Eq. 28)" => u_db_band;
+            // ---- the law for importers without FMI Enumerations (libcosim, Ecos)
+            integer law_int: parameter, min 0, max 5, "Control law as an Integer, for importers without enumerations: 0 = as law (default), else this law, overriding law: 1 = fixed, 2 = mit, 3 = sign_sign, 4 = mit_differential, 5 = sign_sign_differential" => law_int;
+            integer law_in_use: calculated_parameter, "Control law in use (law_int if it is not 0, else law): 1 = fixed, 2 = mit, 3 = sign_sign, 4 = mit_differential, 5 = sign_sign_differential" => law_in_use;
         ]
     }
 
     fn calculate(&mut self) {
         self.k_ff_pos = self.a_piston / self.q_max;
         self.k_ff_neg = self.a_annulus / self.q_max;
+        self.law_in_use = self.active_law().value();
     }
 
     fn initialize(&mut self, t0: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
@@ -361,7 +380,7 @@ impl Model for AdaptiveFeedforward {
         self.path = path;
         self.gains = self.collect_gains();
         self.z = laws::initial_state(
-            self.law,
+            self.active_law(),
             &self.gains,
             self.z_ff_pos_start,
             self.z_ff_neg_start,

@@ -538,3 +538,61 @@ fn non_finite_sample_is_refused_and_undone() {
     }
     assert_eq!(m, before);
 }
+
+/// `law_int` (for importers without Enumerations): 0 follows `law`; 1..5 select that law
+/// whatever `law` says, sample for sample the same as setting `law`; `law_in_use` reports it.
+#[test]
+fn law_int_overrides_law_and_law_in_use_reports_it() {
+    let run = |law: Law, law_int: i32| {
+        let mut m = AdaptiveFeedforward {
+            law,
+            law_int,
+            ..Default::default()
+        };
+        m.calculate();
+        let in_use = m.law_in_use;
+        init(&mut m, 0.0);
+        let mut us = Vec::new();
+        for k in 0..6000 {
+            m.x = 0.52 - 0.9 * (0.52 - m.x_ref) + 1e-5 * m.u;
+            step(&mut m, k as f64 * 1e-3, 1e-3);
+            us.push((m.u, m.states()));
+        }
+        (in_use, m.law_in_use, us)
+    };
+    let other = |l: Law| Law::ALL[(l.value() as usize) % Law::ALL.len()];
+    for l in Law::ALL {
+        let by_law = run(l, 0);
+        assert_eq!((by_law.0, by_law.1), (l.value(), l.value()), "{l:?}");
+        let by_int = run(other(l), l.value());
+        assert_eq!((by_int.0, by_int.1), (l.value(), l.value()), "{l:?}");
+        assert_eq!(
+            by_int.2,
+            by_law.2,
+            "{l:?}: law_int = {} differs from law",
+            l.value()
+        );
+        assert_ne!(run(other(l), 0).2, by_law.2, "{l:?}: the laws must differ");
+    }
+}
+
+/// The descriptions of `law_int` and `law_in_use` list the items of `ControlLaw` as they are.
+#[test]
+fn law_int_descriptions_list_the_items() {
+    let list: Vec<String> = Law::ALL
+        .iter()
+        .map(|l| format!("{} = {}", l.value(), l.name()))
+        .collect();
+    let list = list.join(", ");
+    let vars = AdaptiveFeedforward::variables();
+    for name in ["law_int", "law_in_use"] {
+        let v = vars.iter().find(|v| v.name == name).unwrap();
+        assert!(
+            v.description.ends_with(&list),
+            "{name}: {} does not end with {list}",
+            v.description
+        );
+    }
+    let v = vars.iter().find(|v| v.name == "law_int").unwrap();
+    assert_eq!((v.min, v.max), (Some(0.0), Some(Law::ALL.len() as f64)));
+}

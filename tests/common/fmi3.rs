@@ -518,12 +518,11 @@ impl Fmu3 {
     /// The VR of the independent variable `time` (shared decision 3): the number of declared
     /// variables.
     pub fn time_vr(&self) -> Vr {
-        self.fmu2.declared_vars().len() as Vr
+        self.fmu2.vars().len() as Vr
     }
-    /// The variables of the 3.0 edition other than time (the 2.0 ones less the Integer aliases
-    /// of the Enumerations).
+    /// The variables of the 3.0 edition other than time: the 2.0 ones.
     pub fn vars(&self) -> Vec<super::VarInfo> {
-        self.fmu2.declared_vars()
+        self.fmu2.vars()
     }
     pub fn is_controller(&self) -> bool {
         self.id == super::CONTROLLER

@@ -427,20 +427,6 @@ impl Fmu {
             .collect()
     }
 
-    /// The variables less the Integer aliases of the Enumeration variables that the FMI 2.0
-    /// edition lists after the declared ones: the variables of the FMI 3.0 edition (without time).
-    pub fn declared_vars(&self) -> Vec<VarInfo> {
-        let vars = self.vars();
-        let enum_vrs: Vec<Vr> = vars
-            .iter()
-            .filter(|v| v.type_name == "Enumeration")
-            .map(|v| v.vr)
-            .collect();
-        vars.into_iter()
-            .filter(|v| !(v.type_name == "Integer" && enum_vrs.contains(&v.vr)))
-            .collect()
-    }
-
     /// The value reference of the variable `name` (panics if the description has none).
     pub fn vr(&self, name: &str) -> Vr {
         self.md

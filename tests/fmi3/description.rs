@@ -20,23 +20,12 @@ fn both<M: Model>() -> (md::ModelDescription, fmi3::ModelDescription, String, St
     (md2, md3, xml2, xml3)
 }
 
-/// Every attribute of every declared 2.0 variable is the same in 3.0, in the same order; the
-/// 2.0 Integer aliases of the Enumeration variables (listed after the declared variables) are
-/// not in 3.0.
+/// Every attribute of every 2.0 variable is the same in 3.0, in the same order (3.0 adds
+/// `time` at the end).
 fn same_variables(md2: &md::ModelDescription, md3: &fmi3::ModelDescription) {
-    let all2 = &md2.model_variables.variables;
+    let v2 = &md2.model_variables.variables;
     let v3 = &md3.model_variables.variables;
-    let v2 = &all2[..v3.len() - 1];
-    for a in &all2[v2.len()..] {
-        let e = v2.iter().find(|e| e.value_reference == a.value_reference);
-        assert!(
-            matches!(a.kind, VariableKind::Integer(_))
-                && matches!(e.map(|e| &e.kind), Some(VariableKind::Enumeration(_)))
-                && a.name == fmi::describe::fmi2::enumeration_alias_name(&e.unwrap().name),
-            "2.0 {} is not the Integer alias of an Enumeration",
-            a.name
-        );
-    }
+    assert_eq!(v3.len(), v2.len() + 1, "the 2.0 variables and time");
     for (a, b) in v2.iter().zip(v3) {
         let c = b.common();
         let who = &a.name;

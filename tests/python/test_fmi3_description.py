@@ -76,13 +76,8 @@ def test_same_variables_and_structure_as_the_fmi2_edition(fmus, fmus3, which):
     assert md3.guid == md2.guid, "instantiationToken is the 2.0 GUID"
     assert md3.modelName == md2.modelName
     v2, v3 = md2.modelVariables, md3.modelVariables
-    # 2.0 lists the Integer alias of each Enumeration after the declared variables; 3.0 has none
-    enums = {v.valueReference: v.name for v in v2 if v.type == "Enumeration"}
-    aliases = [v for v in v2 if v.type == "Integer" and v.valueReference in enums]
-    assert [(a.name, a.valueReference) for a in aliases] == \
-        [(f"{n}_int", vr) for vr, n in enums.items()]
-    assert v2[len(v2) - len(aliases):] == aliases
-    v2 = v2[:len(v2) - len(aliases)]
+    # no alias in either edition: every value reference is its variable's own
+    assert len({v.valueReference for v in v2}) == len(v2)
     assert len(v3) == len(v2) + 1
     for a, b in zip(v2, v3):
         assert _attrs(b) == _attrs(a), a.name

@@ -1,6 +1,6 @@
 """The closed loop in libcosim (libcosimpy) and in Ecos (ecospy), each control law selected through
-the controller's Integer alias ``law_int`` of its Enumeration ``law`` (both engines skip FMI 2.0
-Enumeration variables), against our fmpy master with the same law, step (1 ms) and scenario
+the controller's Integer parameter ``law_int`` (both engines skip FMI 2.0 Enumeration variables,
+so ``law`` stays at its default; ``law_int`` = 1..5 overrides it), against our fmpy master with the same law, step (1 ms) and scenario
 (the FMUs' defaults), Jacobi coupling like both engines (knuckle_cosim.importers).
 
 30 s: three reversals of the reference, and every pair of laws differs by at least 6 mm in x
@@ -21,8 +21,8 @@ T = 30.0
 H = 1e-3
 EVERY = 10  # compare every 10 ms
 LAWS = ["fixed", "mit", "sign_sign", "mit_differential", "sign_sign_differential"]
-TOL_X = 1e-9  # m
-TOL_U = 1e-9
+TOL_X = 1e-12  # m
+TOL_U = 1e-11
 
 # libcosimpy 0.0.6 and ecospy 0.7.2 ship binaries for x86_64 Linux and Windows only; there
 # scripts/requirements.txt installs them, and a failing import is a failure.
@@ -57,8 +57,11 @@ def test_engine_runs_the_selected_law_like_fmpy(engine, law, reference, fmus):
     got = run(law, T, H, every=EVERY, ctrl_fmu=fmus["ctrl"], plant_fmu=fmus["plant"])
     ref = reference[law]
     assert got["law"] == importers.law_value(law, fmus["ctrl"]) == LAWS.index(law) + 1
+    assert got["law_in_use"] == got["law"], f"{engine} reads back law_in_use = {got['law_in_use']}"
     np.testing.assert_allclose(got["t"], ref["t"], rtol=0, atol=1e-12)
     dx = np.max(np.abs(got["x"] - ref["x"]))
+    du = np.max(np.abs(got["u"] - ref["u"]))
+    print(f"{engine} {law}: max |dx| = {dx:.2g} m, max |du| = {du:.2g}")
     assert dx < TOL_X, f"{engine} {law}: max |dx| = {dx:.3g} m"
     for k in importers.CTRL_OUT:
         d = np.max(np.abs(got[k] - ref[k]))

@@ -4,6 +4,7 @@
 //! read from `Model::default()` through the declared getters, so the XML can never disagree with
 //! the binary. The GUID is a SHA-256 fingerprint of the XML written with an empty GUID.
 
+use super::rules::check_alias_sets;
 use crate::logging::CATEGORIES;
 use crate::model::{Access, Model, Var};
 use md::{Causality, Initial, Variability};
@@ -162,102 +163,58 @@ fn scalar<M: Model>(vr: u32, v: &Var<M>, start: &M, derivative: Option<u32>) -> 
     }
 }
 
-/// The FMI 2.0 model description of `M` with the given GUID: the declared variables, then
-/// the Integer alias of each Enumeration variable (see [`enumeration_aliases`]).
+/// The FMI 2.0 model description of `M` with the given GUID, derived from its declarations
+/// and checked against the alias rules of FMI 2.0 §2.2.7 ([`check_alias_sets`]).
 pub fn model_description<M: Model>(guid: &str) -> Result<md::ModelDescription, DeclarationError> {
-    let mut md = declared_description::<M>(guid)?;
-    enumeration_aliases(&mut md)?;
+    let md = declared_description::<M>(guid)?;
+    check_alias_sets(&md)?;
     Ok(md)
 }
 
-/// The name of the Integer alias of the Enumeration variable `name` in the FMI 2.0 edition.
-pub fn enumeration_alias_name(name: &str) -> String {
-    format!("{name}_int")
+/// The value reference of each declaration of `vars`: its position, and for an alias
+/// ([`Var::alias_of`]) that of the variable it is an alias of. Aliases come after every other
+/// declaration, so that the positions of the others are their value references in the
+/// instance's variable table too, and have the type of their variable, through whose accessor
+/// the instance serves the value reference.
+pub fn value_references<M>(vars: &[Var<M>]) -> Result<Vec<u32>, DeclarationError> {
+    let first_alias = vars
+        .iter()
+        .position(|v| v.alias_of.is_some())
+        .unwrap_or(vars.len());
+    vars.iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let Some(target) = v.alias_of else {
+                if i > first_alias {
+                    return Err(DeclarationError(format!(
+                        "{}: declared after the alias {}; aliases come after every other variable",
+                        v.name, vars[first_alias].name
+                    )));
+                }
+                return Ok(i as u32);
+            };
+            let err = |m: String| Err(DeclarationError(format!("{}: {m}", v.name)));
+            let Some(j) = vars[..first_alias].iter().position(|w| w.name == target) else {
+                return err(format!("alias of {target}, which is not a declared variable (or is an alias itself)"));
+            };
+            let kind = |a: &Access<M>| std::mem::discriminant(a);
+            if kind(&vars[j].access) != kind(&v.access) {
+                return err(format!(
+                    "alias of {target}, a variable of another type (an alias is served through the accessor of its variable)"
+                ));
+            }
+            if let (Access::Enumeration(a, ..), Access::Enumeration(b, ..)) = (&v.access, &vars[j].access) {
+                if a.name != b.name {
+                    return err(format!("alias of {target}, an Enumeration of another type ({} is not {})", a.name, b.name));
+                }
+            }
+            Ok(j as u32)
+        })
+        .collect()
 }
 
-/// FMI 2.0 only: after the declared variables, one Integer variable per Enumeration variable,
-/// named [`enumeration_alias_name`], with the same value reference (so the same value: an
-/// alias, FMI 2.0 §2.2.7; Integer and Enumeration are one base type and both travel through
-/// fmi2GetInteger/fmi2SetInteger), the same causality, variability, initial, range and start
-/// value, and a description that lists the items. It is listed in the ModelStructure wherever
-/// its Enumeration is. Importers that ignore Enumeration variables (libcosim 0.11, Ecos 0.7)
-/// see and set the Integer; the FMI layer serves both through the one declaration, so the
-/// binary has nothing to add. The FMI 3.0 edition has no such alias (3.0 requires unique value
-/// references, and 3.0 importers read enumerations as Int64).
-fn enumeration_aliases(md: &mut md::ModelDescription) -> Result<(), DeclarationError> {
-    let vars = &md.model_variables.variables;
-    let mut aliases = Vec::new();
-    for (i, v) in vars.iter().enumerate() {
-        let md::VariableKind::Enumeration(e) = &v.kind else {
-            continue;
-        };
-        let name = enumeration_alias_name(&v.name);
-        if vars.iter().any(|w| w.name == name) {
-            return Err(DeclarationError(format!(
-                "{name}: the name of the Integer alias of Enumeration {} is taken",
-                v.name
-            )));
-        }
-        let items = md
-            .type_definitions
-            .simple_types
-            .iter()
-            .find(|t| t.name == e.declared_type)
-            .map(|t| &t.enumeration.items)
-            .ok_or_else(|| DeclarationError(format!("{}: no type {}", v.name, e.declared_type)))?;
-        let list: Vec<String> = items
-            .iter()
-            .map(|it| format!("{} = {}", it.value, it.name))
-            .collect();
-        let what = v.description.as_deref().unwrap_or(&v.name);
-        aliases.push((
-            i as u32 + 1,
-            md::ScalarVariable {
-                name,
-                value_reference: v.value_reference,
-                description: Some(format!(
-                    "{what} as an Integer, for importers without enumerations (alias of {}): {}",
-                    v.name,
-                    list.join(", ")
-                )),
-                causality: v.causality,
-                variability: v.variability,
-                initial: v.initial,
-                kind: md::VariableKind::Integer(md::IntegerAttributes {
-                    min: e.min,
-                    max: e.max,
-                    start: e.start,
-                }),
-            },
-        ));
-    }
-    let first = md.model_variables.variables.len() as u32 + 1;
-    let s = &mut md.model_structure;
-    for list in [&mut s.outputs, &mut s.initial_unknowns]
-        .into_iter()
-        .flatten()
-    {
-        for (k, (index, _)) in aliases.iter().enumerate() {
-            let copies: Vec<md::Unknown> = list
-                .unknowns
-                .iter()
-                .filter(|u| u.index == *index)
-                .map(|u| md::Unknown {
-                    index: first + k as u32,
-                    ..u.clone()
-                })
-                .collect();
-            list.unknowns.extend(copies);
-        }
-    }
-    md.model_variables
-        .variables
-        .extend(aliases.into_iter().map(|(_, v)| v));
-    Ok(())
-}
-
-/// The description of the declared variables (no aliases): the FMI 2.0 description without
-/// [`enumeration_aliases`], and what the FMI 3.0 edition is written from.
+/// The description of the declared variables, not yet checked against the alias rules: what
+/// the FMI 2.0 edition ([`model_description`]) and the FMI 3.0 edition are written from.
 pub fn declared_description<M: Model>(
     guid: &str,
 ) -> Result<md::ModelDescription, DeclarationError> {
@@ -290,6 +247,7 @@ pub fn declared_description<M: Model>(
             return Err(DeclarationError(format!("{}: name is not unique", v.name)));
         }
     }
+    let vrs = value_references(&vars)?;
     // 1-based index in ModelVariables of each variable, by name.
     let index_of = |name: &str| {
         vars.iter()
@@ -513,7 +471,7 @@ pub fn declared_description<M: Model>(
             variables: vars
                 .iter()
                 .enumerate()
-                .map(|(i, v)| scalar(i as u32, v, &start, derivative_attr(i)))
+                .map(|(i, v)| scalar(vrs[i], v, &start, derivative_attr(i)))
                 .collect(),
         },
         model_structure: md::ModelStructure {

@@ -3,9 +3,9 @@
 //!
 //! [`model_description3`] does not read the declarations a second time: it takes the typed 2.0
 //! description that [`super::fmi2::declared_description`] derived (and checked) from
-//! `Model::info`, `Model::units` and `Model::variables` (without the Integer aliases of the
-//! Enumeration variables that the 2.0 edition adds: 3.0 value references are unique), and
-//! writes it in the 3.0 form. So the variables, their value references, types, causality,
+//! `Model::info`, `Model::units` and `Model::variables`, and writes it in the 3.0 form, checked
+//! against the 3.0 value-reference rules ([`super::rules::check_value_references3`]: unique
+//! value references, one independent variable). So the variables, their value references, types, causality,
 //! variability, initial, units, start values,
 //! ranges and descriptions are the 2.0 ones by construction. What the 3.0 edition adds or
 //! spells differently:
@@ -31,9 +31,12 @@ use model_description as md;
 pub const TIME_NAME: &str = "time";
 
 /// The value reference of the independent variable `time` of `M` in the 3.0 edition: one past
-/// the last declared variable.
+/// the last declared variable (aliases, which the 3.0 edition refuses, do not count).
 pub fn time_value_reference<M: Model>() -> u32 {
-    M::variables().len() as u32
+    M::variables()
+        .iter()
+        .filter(|v| v.alias_of.is_none())
+        .count() as u32
 }
 
 /// The FMI 3.0 model description of `M` with the given instantiation token.
@@ -42,12 +45,14 @@ pub fn model_description3<M: Model>(
 ) -> Result<fmi3::ModelDescription, DeclarationError> {
     let md2 = super::fmi2::declared_description::<M>(token)?;
     let time_unit = M::units().into_iter().find(|u| u.name == "s");
-    Ok(from_fmi2(
+    let md3 = from_fmi2(
         &md2,
         time_value_reference::<M>(),
         time_unit,
         M::PROVIDES_DIRECTIONAL_DERIVATIVE,
-    ))
+    );
+    super::rules::check_value_references3(&md3)?;
+    Ok(md3)
 }
 
 /// The final FMI 3.0 `modelDescription.xml` text and its instantiation token (= the 2.0 GUID).

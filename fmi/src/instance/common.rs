@@ -151,7 +151,10 @@ impl<M: Model> Instance<M> {
         logging_on: bool,
         sink: Box<dyn Sink>,
     ) -> Self {
-        let vars = M::variables();
+        // The value reference of a declaration is its position; aliases (declared last) share
+        // the value reference of their variable and are served through its declaration.
+        let mut vars = M::variables();
+        vars.retain(|v| v.alias_of.is_none());
         let states = crate::model::state_table(&vars);
         let (jac_row, jac_col) = jacobian_layout(&vars, &states);
         let rows = jac_row.iter().flatten().count();
