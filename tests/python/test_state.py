@@ -80,3 +80,33 @@ def test_serialized_state_restores_in_fresh_process(fmus, which, tmp_path):
     assert ours.tobytes() == theirs.tobytes(), (
         f"first difference at step {np.argmax(np.any(ours != theirs, axis=1))}: "
         f"max |diff| {np.max(np.abs(ours - theirs)):g}")
+
+
+@pytest.mark.parametrize("edition", ["2.0", "3.0"])
+def test_state_carries_law_int(fmus, fmus3, edition):
+    """A state taken with law_int = 3 (sign_sign, overriding law = 5) and serialized restores,
+    in an instance left at the defaults (law_int = 0, law 4), law_int = 3 and law_in_use = 3,
+    and continues as the original: the law travels with the state."""
+    path = (fmus if edition == "2.0" else fmus3)["ctrl"]
+    with Slave(path, instance_name="original") as a, Slave(path, instance_name="fresh") as b:
+        a.initialize(0.0, None, params={"law": 5, "law_int": 3})
+        b.initialize(0.0, None)
+        real = "Float64" if a.fmi3 else "Real"
+        st = "State" if a.fmi3 else "state"  # fmpy: getFMUState (3.0), getFMUstate (2.0)
+        get_u = getattr(a.fmu, f"get{real}")
+        vr_x, vr_u = a.vr("x"), a.vr("u")
+        for k in range(3000):
+            getattr(a.fmu, f"set{real}")([vr_x], [0.52 - 1e-5 * k])
+            a.fmu.doStep(k * H, H)
+        state = getattr(a.fmu, f"getFMU{st}")()
+        blob = getattr(a.fmu, f"serializeFMU{st}")(state)
+        getattr(a.fmu, f"freeFMU{st}")(state)
+        assert (b.get("law_int"), b.get("law_in_use"), b.get("law")) == (0, 4, 4)
+        restored = (b.fmu.deserializeFMUState if b.fmi3 else b.fmu.deSerializeFMUstate)(blob)
+        getattr(b.fmu, f"setFMU{st}")(restored)
+        getattr(b.fmu, f"freeFMU{st}")(restored)
+        assert (b.get("law_int"), b.get("law_in_use"), b.get("law")) == (3, 3, 5)
+        for s in (a, b):
+            getattr(s.fmu, f"set{real}")([vr_x], [0.49])
+            s.fmu.doStep(3000 * H, H)
+        assert get_u([vr_u]) == getattr(b.fmu, f"get{real}")([vr_u])
