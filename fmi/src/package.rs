@@ -243,31 +243,6 @@ impl Platform {
         }
     }
 
-    /// How the binaries of this platform were tested (the documentation page says it).
-    pub fn tested(self) -> &'static str {
-        match self {
-            Platform::Linux64 | Platform::X86_64Linux => {
-                "run natively (Debian 12, glibc 2.36: the Rust C-ABI tests, fmpy, valgrind, the C \
-                 masters) and on an older glibc (Debian 11, glibc 2.31, in a chroot: the C \
-                 masters' closed loop, bitwise equal to the native run)"
-            }
-            Platform::Win64 | Platform::X86_64Windows => {
-                "run under Wine 8 (the C masters' closed loop against x86_64-linux); not on a \
-                 Windows machine"
-            }
-            Platform::Aarch64Linux => {
-                "run under qemu-aarch64, with glibc 2.36 (Debian 12) and glibc 2.31 (Debian 11, \
-                 chroot): the C masters' closed loop, bitwise equal to x86_64-linux; not on an \
-                 ARM machine"
-            }
-            Platform::Darwin64 | Platform::X86_64Darwin | Platform::Aarch64Darwin => {
-                "built and checked, not run: architecture, deployment target, exports, linked \
-                 libraries and the code signature are checked from the bytes; no macOS machine \
-                 was available"
-            }
-        }
-    }
-
     /// What the binary `bytes` of this platform is, read from it: format, architecture and the
     /// oldest system that loads it (glibc floor, macOS deployment target).
     pub fn describe(self, bytes: &[u8]) -> String {
@@ -372,55 +347,101 @@ impl Platform {
     }
 }
 
+/// Where the bytes of a binary to package come from: a file (a build's output), or memory (a
+/// file the packager makes, such as the universal macOS file of [`universal_macho`], which so
+/// needs no scratch copy on disk; `name` names it in messages).
+#[derive(Clone, Copy, Debug)]
+pub enum Source<'a> {
+    File(&'a Path),
+    Bytes { name: &'a str, bytes: &'a [u8] },
+}
+
+impl<'a> From<&'a Path> for Source<'a> {
+    fn from(p: &'a Path) -> Self {
+        Source::File(p)
+    }
+}
+
+impl<'a> From<&'a PathBuf> for Source<'a> {
+    fn from(p: &'a PathBuf) -> Self {
+        Source::File(p)
+    }
+}
+
+impl Source<'_> {
+    fn name(&self) -> String {
+        match self {
+            Source::File(p) => p.display().to_string(),
+            Source::Bytes { name, .. } => name.to_string(),
+        }
+    }
+    fn read(&self) -> Result<Vec<u8>, String> {
+        match self {
+            Source::File(p) => std::fs::read(p).map_err(|e| format!("{}: {e}", p.display())),
+            Source::Bytes { bytes, .. } => Ok(bytes.to_vec()),
+        }
+    }
+}
+
+/// How the binaries of a platform were tested, in the packager's words: the "tested" column of
+/// the FMU's documentation page (a project's test campaign is not the layer's to know).
+pub type Tested = fn(Platform) -> &'static str;
+
 /// Package `M` with a linux64 binary only. `library` is the cdylib built for it; the FMU goes to
 /// `out_dir/<id>.fmu`. Refuses a library whose compiled-in GUID differs from the description
 /// derived now.
-pub fn write_fmu<M: Model>(library: &Path, out_dir: &Path) -> Result<PathBuf, String> {
-    write_fmu_for::<M>(&[(Platform::Linux64, library)], out_dir)
+pub fn write_fmu<M: Model>(
+    tested: Tested,
+    library: &Path,
+    out_dir: &Path,
+) -> Result<PathBuf, String> {
+    write_fmu_for::<M, &Path>(tested, &[(Platform::Linux64, library)], out_dir)
 }
 
 /// Package the FMI 2.0 edition of `M` with one binary per FMI 2.0 platform in `binaries`
-/// (`linux64`, `win64`; at least one, each platform at most once; the FMU lists them in the
-/// order of [`Platform`] whatever the order given). Every binary must be a binary of its
-/// platform (format and x86-64 architecture) and contain the GUID of the description derived
+/// (`linux64`, `win64`, `darwin64`; at least one, each platform at most once; the FMU lists
+/// them in the order of [`Platform`] whatever the order given). Every binary must be a binary
+/// of its platform (format and architecture) and contain the GUID of the description derived
 /// now, so all of them were built from the same declarations as the packed
-/// `modelDescription.xml`.
-pub fn write_fmu_for<M: Model>(
-    binaries: &[(Platform, &Path)],
+/// `modelDescription.xml`. `tested` gives the documentation page's words on each platform.
+pub fn write_fmu_for<'a, M: Model, S: Into<Source<'a>> + Copy>(
+    tested: Tested,
+    binaries: &[(Platform, S)],
     out_dir: &Path,
 ) -> Result<PathBuf, String> {
     let (xml, guid) = crate::describe::fmi2::describe::<M>().map_err(|e| e.to_string())?;
     let md = model_description::read(&xml).map_err(|e| e.to_string())?;
-    let bins = read_checked(&guid, &sorted::<M>(binaries, "2.0")?)?;
-    let html = model_description::to_html(&md, &rows(&bins));
+    let bins = read_checked(&guid, &sorted::<M, S>(binaries, "2.0")?)?;
+    let html = model_description::to_html(&md, &rows(&bins, tested));
     zip_fmu::<M>(&xml, bins, &html, out_dir)
 }
 
 /// Package the FMI 3.0 edition of `M`: its 3.0 `modelDescription.xml` (the same variables and
 /// value references as the 2.0 one, plus `time`; instantiationToken = the 2.0 GUID), one binary
-/// per FMI 3.0 platform in `binaries` (`x86_64-linux`, `x86_64-windows`, `aarch64-linux`) and
-/// the 3.0 documentation page. The same checks as [`write_fmu_for`]: every binary must be a
-/// binary of its platform (architecture included) and contain the instantiation token. The
-/// FMU goes to `out_dir/<id>.fmu`; pass a directory of its own (the 2.0 FMU has the same
-/// name), e.g. `target/fmu/fmi3`.
-pub fn write_fmu3_for<M: Model>(
-    binaries: &[(Platform, &Path)],
+/// per FMI 3.0 platform in `binaries` (`x86_64-linux`, `x86_64-windows`, `aarch64-linux`,
+/// `x86_64-darwin`, `aarch64-darwin`) and the 3.0 documentation page. The same checks as
+/// [`write_fmu_for`]: every binary must be a binary of its platform (architecture included)
+/// and contain the instantiation token. The FMU goes to `out_dir/<id>.fmu`; pass a directory
+/// of its own (the 2.0 FMU has the same name), e.g. `target/fmu/fmi3`.
+pub fn write_fmu3_for<'a, M: Model, S: Into<Source<'a>> + Copy>(
+    tested: Tested,
+    binaries: &[(Platform, S)],
     out_dir: &Path,
 ) -> Result<PathBuf, String> {
     let (xml, token) = crate::describe::fmi3::describe3::<M>().map_err(|e| e.to_string())?;
     let md =
         model_description::fmi3::read(&xml).map_err(|e| format!("FMI 3.0 description: {e}"))?;
-    let bins = read_checked(&token, &sorted::<M>(binaries, "3.0")?)?;
-    let html = model_description::to_html3(&md, &rows(&bins));
+    let bins = read_checked(&token, &sorted::<M, S>(binaries, "3.0")?)?;
+    let html = model_description::to_html3(&md, &rows(&bins, tested));
     zip_fmu::<M>(&xml, bins, &html, out_dir)
 }
 
 /// The binaries in the order of [`Platform`], after checking that there is at least one, each
 /// platform at most once, and only platforms of FMI `version`.
-fn sorted<'a, M: Model>(
-    binaries: &[(Platform, &'a Path)],
+fn sorted<'a, M: Model, S: Into<Source<'a>> + Copy>(
+    binaries: &[(Platform, S)],
     version: &str,
-) -> Result<Vec<(Platform, &'a Path)>, String> {
+) -> Result<Vec<(Platform, Source<'a>)>, String> {
     let id = M::info().model_identifier;
     if binaries.is_empty() {
         return Err(format!("{id}: no binary to package"));
@@ -432,7 +453,7 @@ fn sorted<'a, M: Model>(
             p.fmi_version()
         ));
     }
-    let mut bins: Vec<(Platform, &Path)> = binaries.to_vec();
+    let mut bins: Vec<(Platform, Source)> = binaries.iter().map(|&(p, s)| (p, s.into())).collect();
     bins.sort_by_key(|b| b.0);
     if let Some(w) = bins.windows(2).find(|w| w[0].0 == w[1].0) {
         return Err(format!("{id}: two binaries for {}", w[0].0.folder()));
@@ -444,22 +465,21 @@ fn sorted<'a, M: Model>(
 /// instantiationToken of 3.0 is the 2.0 GUID) and is a binary of its platform.
 fn read_checked(
     token: &str,
-    bins: &[(Platform, &Path)],
+    bins: &[(Platform, Source)],
 ) -> Result<Vec<(Platform, Vec<u8>)>, String> {
     bins.iter()
-        .map(|&(platform, library)| {
-            let bytes =
-                std::fs::read(library).map_err(|e| format!("{}: {e}", library.display()))?;
+        .map(|&(platform, source)| {
+            let bytes = source.read()?;
             if !bytes.windows(token.len()).any(|w| w == token.as_bytes()) {
                 return Err(format!(
                     "{} does not contain GUID {token}: it was built from other declarations; rebuild it",
-                    library.display()
+                    source.name()
                 ));
             }
             if let Err(why) = platform.check(&bytes) {
                 return Err(format!(
                     "{} is not a {} binary: {why}",
-                    library.display(),
+                    source.name(),
                     platform.folder()
                 ));
             }
@@ -469,12 +489,12 @@ fn read_checked(
 }
 
 /// The rows of the documentation page's platform table, read from the packed binaries.
-fn rows(bins: &[(Platform, Vec<u8>)]) -> Vec<model_description::PlatformRow> {
+fn rows(bins: &[(Platform, Vec<u8>)], tested: Tested) -> Vec<model_description::PlatformRow> {
     bins.iter()
         .map(|(p, bytes)| model_description::PlatformRow {
             folder: p.folder().to_string(),
             binary: p.describe(bytes),
-            tested: p.tested().to_string(),
+            tested: tested(*p).to_string(),
         })
         .collect()
 }

@@ -427,8 +427,8 @@ fn packaging_is_deterministic_and_checks_the_guid() {
     let lib = dir.join("libtoy.so");
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(&lib, fake_x86_64_elf(&guid)).unwrap();
-    let a = fmi::package::write_fmu::<Toy>(&lib, &dir.join("a")).unwrap();
-    let b = fmi::package::write_fmu::<Toy>(&lib, &dir.join("b")).unwrap();
+    let a = fmi::package::write_fmu::<Toy>(untested, &lib, &dir.join("a")).unwrap();
+    let b = fmi::package::write_fmu::<Toy>(untested, &lib, &dir.join("b")).unwrap();
     let (ba, bb) = (std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
     assert_eq!(ba, bb, "same inputs, same bytes");
     assert_eq!(a.file_name().unwrap(), "Toy.fmu");
@@ -450,7 +450,7 @@ fn packaging_is_deterministic_and_checks_the_guid() {
     assert_eq!(xml, fmi::describe::<Toy>().unwrap().0);
     // a binary built from other declarations is refused
     std::fs::write(&lib, "no guid here").unwrap();
-    let e = fmi::package::write_fmu::<Toy>(&lib, &dir.join("c")).unwrap_err();
+    let e = fmi::package::write_fmu::<Toy>(untested, &lib, &dir.join("c")).unwrap_err();
     assert!(e.contains("does not contain GUID"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -2130,4 +2130,9 @@ fn the_alias_rules_on_edited_descriptions() {
         check_value_references3(&md3).unwrap_err().0,
         "time: the independent variable must be a Float64 without a start value (FMI 3.0 section 2.4.7.4)"
     );
+}
+
+/// The packager's words on how a platform was tested: none here.
+fn untested(_: fmi::package::Platform) -> &'static str {
+    ""
 }

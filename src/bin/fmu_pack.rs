@@ -9,11 +9,53 @@
 //! carries the model's GUID. Used by `scripts/build_fmus.sh` after the builds. Run with `--help`
 //! for the options.
 
-use fmi::package::Platform;
+use fmi::package::{Platform, Source};
 use std::path::{Path, PathBuf};
 
-/// Packages one model: (binaries, output dir) -> written FMU.
-type Packager = fn(&[(Platform, &Path)], &Path) -> Result<PathBuf, String>;
+/// Packages one model: (how each platform was tested, binaries, output dir) -> written FMU.
+type Packager = fn(fmi::package::Tested, &[(Platform, Source)], &Path) -> Result<PathBuf, String>;
+
+/// The [`Packager`] of each edition of `M`.
+fn fmi2<M: fmi::Model>(
+    t: fmi::package::Tested,
+    bins: &[(Platform, Source)],
+    out: &Path,
+) -> Result<PathBuf, String> {
+    fmi::package::write_fmu_for::<M, Source>(t, bins, out)
+}
+fn fmi3<M: fmi::Model>(
+    t: fmi::package::Tested,
+    bins: &[(Platform, Source)],
+    out: &Path,
+) -> Result<PathBuf, String> {
+    fmi::package::write_fmu3_for::<M, Source>(t, bins, out)
+}
+
+/// How this project tested the binaries of each platform: the "tested" column of the FMUs'
+/// documentation pages (docs/src/platforms.md says the same at length).
+fn tested(platform: Platform) -> &'static str {
+    match platform {
+        Platform::Linux64 | Platform::X86_64Linux => {
+            "run natively (Debian 12, glibc 2.36: the Rust C-ABI tests, fmpy, valgrind, the C \
+             masters) and on an older glibc (Debian 11, glibc 2.31, in a chroot: the C \
+             masters' closed loop, bitwise equal to the native run)"
+        }
+        Platform::Win64 | Platform::X86_64Windows => {
+            "run under Wine 8 (the C masters' closed loop against x86_64-linux); not on a \
+             Windows machine"
+        }
+        Platform::Aarch64Linux => {
+            "run under qemu-aarch64, with glibc 2.36 (Debian 12) and glibc 2.31 (Debian 11, \
+             chroot): the C masters' closed loop, bitwise equal to x86_64-linux; not on an \
+             ARM machine"
+        }
+        Platform::Darwin64 | Platform::X86_64Darwin | Platform::Aarch64Darwin => {
+            "built and checked, not run: architecture, deployment target, exports, linked \
+             libraries and the code signature are checked from the bytes; no macOS machine \
+             was available"
+        }
+    }
+}
 
 const USAGE: &str = "\
 usage: fmu_pack --linux <dir> [--windows <dir>] [--aarch64 <dir>]
@@ -118,13 +160,13 @@ fn main() {
     let jobs: [(&str, Packager, Packager); 2] = [
         (
             "adaptive_feedforward",
-            fmi::package::write_fmu_for::<knuckle::controller::AdaptiveFeedforward>,
-            fmi::package::write_fmu3_for::<knuckle::controller::AdaptiveFeedforward>,
+            fmi2::<knuckle::controller::AdaptiveFeedforward>,
+            fmi3::<knuckle::controller::AdaptiveFeedforward>,
         ),
         (
             "knuckle_cylinder",
-            fmi::package::write_fmu_for::<knuckle::plant::KnuckleCylinder>,
-            fmi::package::write_fmu3_for::<knuckle::plant::KnuckleCylinder>,
+            fmi2::<knuckle::plant::KnuckleCylinder>,
+            fmi3::<knuckle::plant::KnuckleCylinder>,
         ),
     ];
     let out3 = args.out.join("fmi3");
@@ -136,38 +178,38 @@ fn main() {
             .aarch64
             .as_ref()
             .map(|d| d.join(format!("lib{lib}.so")));
-        let mut bins2: Vec<(Platform, &Path)> = vec![(Platform::Linux64, &so)];
-        let mut bins3: Vec<(Platform, &Path)> = vec![(Platform::X86_64Linux, &so)];
+        let mut bins2: Vec<(Platform, Source)> = vec![(Platform::Linux64, Source::File(&so))];
+        let mut bins3: Vec<(Platform, Source)> = vec![(Platform::X86_64Linux, Source::File(&so))];
         if let Some(dll) = &dll {
-            bins2.push((Platform::Win64, dll));
-            bins3.push((Platform::X86_64Windows, dll));
+            bins2.push((Platform::Win64, Source::File(dll)));
+            bins3.push((Platform::X86_64Windows, Source::File(dll)));
         }
         if let Some(arm) = &arm {
-            bins3.push((Platform::Aarch64Linux, arm));
+            bins3.push((Platform::Aarch64Linux, Source::File(arm)));
         }
-        // macOS: the two dylibs in FMI 3.0, their universal file as darwin64 in FMI 2.0 (written
-        // beside the arm64 dylib)
+        // macOS: the two dylibs in FMI 3.0, their universal file as darwin64 in FMI 2.0 (made in
+        // memory, passed as bytes)
         let dylib = |d: &Option<PathBuf>| d.as_ref().map(|d| d.join(format!("lib{lib}.dylib")));
         let (mac_x86, mac_arm) = (dylib(&args.mac_x86), dylib(&args.mac_arm));
         let mut fat = None;
         if let (Some(x), Some(a)) = (&mac_x86, &mac_arm) {
             match universal(x, a) {
-                Ok(p) => fat = Some(p),
+                Ok(f) => fat = Some((format!("{} + {}", x.display(), a.display()), f)),
                 Err(e) => {
                     eprintln!("fmu_pack: {e}");
                     failed = true;
                     continue;
                 }
             }
-            bins3.push((Platform::X86_64Darwin, x));
-            bins3.push((Platform::Aarch64Darwin, a));
+            bins3.push((Platform::X86_64Darwin, Source::File(x)));
+            bins3.push((Platform::Aarch64Darwin, Source::File(a)));
         }
-        if let Some(f) = &fat {
-            bins2.push((Platform::Darwin64, f));
+        if let Some((name, bytes)) = &fat {
+            bins2.push((Platform::Darwin64, Source::Bytes { name, bytes }));
         }
         for (write, bins, out) in [(write2, &bins2, &args.out), (write3, &bins3, &out3)] {
             let platforms: Vec<&str> = bins.iter().map(|b| b.0.folder()).collect();
-            match write(bins, out) {
+            match write(tested, bins, out) {
                 Ok(p) => println!("wrote {} ({})", p.display(), platforms.join(", ")),
                 Err(e) => {
                     eprintln!("fmu_pack: {e}");
@@ -181,13 +223,9 @@ fn main() {
     }
 }
 
-/// Writes the universal (x86_64 + arm64) file of two macOS dylibs beside the arm64 one, as
-/// `lib<crate>.universal.dylib`, and returns its path.
-fn universal(x86: &Path, arm: &Path) -> Result<PathBuf, String> {
+/// The universal (x86_64 + arm64) file of two macOS dylibs.
+fn universal(x86: &Path, arm: &Path) -> Result<Vec<u8>, String> {
     let read = |p: &Path| std::fs::read(p).map_err(|e| format!("{}: {e}", p.display()));
-    let fat = fmi::package::universal_macho(&[&read(x86)?, &read(arm)?])
-        .map_err(|e| format!("{} + {}: {e}", x86.display(), arm.display()))?;
-    let out = arm.with_extension("universal.dylib");
-    std::fs::write(&out, fat).map_err(|e| format!("{}: {e}", out.display()))?;
-    Ok(out)
+    fmi::package::universal_macho(&[&read(x86)?, &read(arm)?])
+        .map_err(|e| format!("{} + {}: {e}", x86.display(), arm.display()))
 }

@@ -95,6 +95,9 @@ pub struct AdaptiveFeedforward {
     pub u_fb: f64,
 
     // ---- state
+    /// The law in use, fixed at `initialize` ([`AdaptiveFeedforward::active_law`]: `law` and
+    /// `law_int` are fixed parameters), so that a sample does not resolve it again.
+    running_law: Law,
     z: FeedforwardState,
     gains: Gains,
     path: Trapezoid,
@@ -149,6 +152,7 @@ impl Default for AdaptiveFeedforward {
             e: 0.0,
             u_ff: 0.0,
             u_fb: 0.0,
+            running_law: Law::default(),
             z: FeedforwardState::default(),
             gains: Gains {
                 kp: 0.0,
@@ -273,7 +277,7 @@ impl AdaptiveFeedforward {
             self.path.at(t - self.t_start)
         };
         let e = x_ref - self.x;
-        let law = self.active_law();
+        let law = self.running_law;
         if let Some(h) = h {
             let a = laws::adapt(law, &self.gains, &mut self.z, e, v_ref, h);
             if matches!(a, Adaptation::Frozen(_)) {
@@ -379,8 +383,9 @@ impl Model for AdaptiveFeedforward {
         self.calculate();
         self.path = path;
         self.gains = self.collect_gains();
+        self.running_law = self.active_law();
         self.z = laws::initial_state(
-            self.active_law(),
+            self.running_law,
             &self.gains,
             self.z_ff_pos_start,
             self.z_ff_neg_start,
@@ -407,6 +412,7 @@ impl Model for AdaptiveFeedforward {
         self.calculate();
         self.path = path;
         self.gains = self.collect_gains();
+        self.running_law = self.active_law();
         for (what, v) in [
             ("z_ff_pos state", self.z.z_pos),
             ("z_ff_neg state", self.z.z_neg),

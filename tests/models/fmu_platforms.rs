@@ -71,13 +71,15 @@ fn both_platforms_in_a_fixed_order_with_the_same_description() {
     let guid = fmi::guid::<Ctrl>().unwrap();
     let so = fake(&dir, "libc.so", "elf-x86_64", &guid);
     let dll = fake(&dir, "c.dll", "pe-x86_64", &guid);
-    let a = write_fmu_for::<Ctrl>(
+    let a = write_fmu_for::<Ctrl, _>(
+        untested,
         &[(Platform::Linux64, &so), (Platform::Win64, &dll)],
         &dir.join("a"),
     )
     .unwrap();
     // the order given does not matter
-    let b = write_fmu_for::<Ctrl>(
+    let b = write_fmu_for::<Ctrl, _>(
+        untested,
         &[(Platform::Win64, &dll), (Platform::Linux64, &so)],
         &dir.join("b"),
     )
@@ -101,7 +103,7 @@ fn both_platforms_in_a_fixed_order_with_the_same_description() {
     .unwrap();
     assert_eq!(dll_in_fmu, std::fs::read(&dll).unwrap());
     // linux64 only, as before: no win64 entry
-    let c = fmi::package::write_fmu::<Ctrl>(&so, &dir.join("c")).unwrap();
+    let c = fmi::package::write_fmu::<Ctrl>(untested, &so, &dir.join("c")).unwrap();
     assert_eq!(entries(&c).len(), 3);
     assert!(!entries(&c).iter().any(|n| n.contains("win64")));
     std::fs::remove_dir_all(&dir).ok();
@@ -114,7 +116,8 @@ fn every_binary_is_checked() {
     let so = fake(&dir, "libc.so", "elf-x86_64", &guid);
     let dll = fake(&dir, "c.dll", "pe-x86_64", &guid);
     let out = dir.join("out");
-    let err = |bins: &[(Platform, &Path)]| write_fmu_for::<Ctrl>(bins, &out).unwrap_err();
+    let err =
+        |bins: &[(Platform, &Path)]| write_fmu_for::<Ctrl, _>(untested, bins, &out).unwrap_err();
 
     // a DLL built from other declarations
     let stale = fake(
@@ -172,7 +175,8 @@ fn fmi3_layout_three_platforms_in_a_fixed_order() {
     let so = fake(&dir, "libc.so", "elf-x86_64", &guid);
     let dll = fake(&dir, "c.dll", "pe-x86_64", &guid);
     let arm = fake(&dir, "libarm.so", "elf-aarch64", &guid);
-    let a = write_fmu3_for::<Ctrl>(
+    let a = write_fmu3_for::<Ctrl, _>(
+        untested,
         &[
             (Platform::X86_64Linux, &so),
             (Platform::X86_64Windows, &dll),
@@ -181,7 +185,8 @@ fn fmi3_layout_three_platforms_in_a_fixed_order() {
         &dir.join("a"),
     )
     .unwrap();
-    let b = write_fmu3_for::<Ctrl>(
+    let b = write_fmu3_for::<Ctrl, _>(
+        untested,
         &[
             (Platform::Aarch64Linux, &arm),
             (Platform::X86_64Linux, &so),
@@ -230,7 +235,8 @@ fn fmi3_layout_three_platforms_in_a_fixed_order() {
         "<tr><th>instantiation token</th><td><code>{guid}</code>"
     )));
     // x86_64-linux only: no other platform entry, none claimed on the page
-    let c = write_fmu3_for::<Ctrl>(&[(Platform::X86_64Linux, &so)], &dir.join("c")).unwrap();
+    let c = write_fmu3_for::<Ctrl, _>(untested, &[(Platform::X86_64Linux, &so)], &dir.join("c"))
+        .unwrap();
     assert_eq!(entries(&c).len(), 3);
     let html = String::from_utf8(read_entry(&c, "documentation/index.html")).unwrap();
     assert!(!html.contains("aarch64") && !html.contains("windows"));
@@ -245,7 +251,8 @@ fn fmi3_refuses_a_binary_of_the_wrong_architecture_or_version() {
     let dll = fake(&dir, "c.dll", "pe-x86_64", &guid);
     let arm = fake(&dir, "libarm.so", "elf-aarch64", &guid);
     let out = dir.join("out");
-    let err = |bins: &[(Platform, &Path)]| write_fmu3_for::<Ctrl>(bins, &out).unwrap_err();
+    let err =
+        |bins: &[(Platform, &Path)]| write_fmu3_for::<Ctrl, _>(untested, bins, &out).unwrap_err();
 
     // an x86-64 library given for aarch64-linux, and the other way round
     let e = err(&[(Platform::X86_64Linux, &so), (Platform::Aarch64Linux, &so)]);
@@ -333,7 +340,8 @@ fn macos_dylibs_and_the_universal_darwin64_file() {
     let universal = dir.join("universal.dylib");
     std::fs::write(&universal, &fat).unwrap();
 
-    let a = write_fmu3_for::<Ctrl>(
+    let a = write_fmu3_for::<Ctrl, _>(
+        untested,
         &[
             (Platform::Aarch64Darwin, &arm),
             (Platform::X86_64Linux, &so),
@@ -352,7 +360,8 @@ fn macos_dylibs_and_the_universal_darwin64_file() {
             "documentation/index.html"
         ]
     );
-    let b = write_fmu_for::<Ctrl>(
+    let b = write_fmu_for::<Ctrl, _>(
+        untested,
         &[(Platform::Linux64, &so), (Platform::Darwin64, &universal)],
         &dir.join("b"),
     )
@@ -373,20 +382,23 @@ fn macos_dylibs_and_the_universal_darwin64_file() {
     );
 
     let out = dir.join("out");
-    let e = write_fmu3_for::<Ctrl>(&[(Platform::X86_64Darwin, &arm)], &out).unwrap_err();
+    let e =
+        write_fmu3_for::<Ctrl, _>(untested, &[(Platform::X86_64Darwin, &arm)], &out).unwrap_err();
     assert!(
         e.contains("Mach-O architectures [\"arm64\"], not [\"x86_64\"]"),
         "{e}"
     );
-    let e = write_fmu3_for::<Ctrl>(&[(Platform::Aarch64Darwin, &so)], &out).unwrap_err();
+    let e =
+        write_fmu3_for::<Ctrl, _>(untested, &[(Platform::Aarch64Darwin, &so)], &out).unwrap_err();
     assert!(
         e.contains("is not a aarch64-darwin binary: not a Mach-O file"),
         "{e}"
     );
     // darwin64 must be universal: a thin dylib is refused
-    let e = write_fmu_for::<Ctrl>(&[(Platform::Darwin64, &x86)], &out).unwrap_err();
+    let e = write_fmu_for::<Ctrl, _>(untested, &[(Platform::Darwin64, &x86)], &out).unwrap_err();
     assert!(e.contains("not [\"x86_64\", \"arm64\"]"), "{e}");
-    let e = write_fmu_for::<Ctrl>(&[(Platform::X86_64Darwin, &x86)], &out).unwrap_err();
+    let e =
+        write_fmu_for::<Ctrl, _>(untested, &[(Platform::X86_64Darwin, &x86)], &out).unwrap_err();
     assert!(
         e.contains("x86_64-darwin is an FMI 3.0 platform folder"),
         "{e}"
@@ -394,4 +406,9 @@ fn macos_dylibs_and_the_universal_darwin64_file() {
     // a universal file of a non-Mach-O slice
     assert!(fmi::package::universal_macho(&[&xb, b"not a dylib"]).is_err());
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The packager's words on how a platform was tested: none here.
+fn untested(_: fmi::package::Platform) -> &'static str {
+    ""
 }

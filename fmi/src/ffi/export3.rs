@@ -1,6 +1,6 @@
 //! The FMI 3.0 symbol table: the `extern "C"` entry points of `fmi3Functions.h`, each a
 //! one-line call of its body in [`crate::ffi::fmi3`] or [`crate::ffi::shared`], instantiated
-//! for the model, most of them from one table row of [`__fmi3_forward!`],
+//! for the model, most of them from one table row of [`crate::__fmi_forward!`],
 //! [`__fmi3_get_set!`] or [`__fmi3_no_clocks!`]. Expanded by [`crate::export_fmu!`] only.
 
 /// The typed Get/Set pairs of [`__export_fmi3!`] that go through [`get_typed`] / [`set_typed`]:
@@ -67,24 +67,6 @@ macro_rules! __fmi3_no_clocks {
     )*};
 }
 
-/// The entry points of [`__export_fmi3!`] that pass their arguments on to a function of
-/// [`crate::ffi::fmi3`] or [`crate::ffi::shared`] (instantiated for the model): one row
-/// `fmi3Name(the arguments after the instance) => module::function(what it is passed after
-/// the instance);` a function. Used by [`crate::export_fmu!`] only.
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __fmi3_forward {
-    ($model:ty, $id:ident; $($name:ident($($arg:ident: $t:ty),* $(,)?) => $m:ident::$f:ident($($pass:expr),* $(,)?);)*) => {$(
-        #[no_mangle]
-        pub unsafe extern "C" fn $name(
-            c: $crate::ffi::types::fmi3Instance,
-            $($arg: $t),*
-        ) -> $crate::ffi::types::fmi3Status {
-            $crate::ffi::$m::$f::<$model, $id>(c, $($pass),*)
-        }
-    )*};
-}
-
 /// The FMI 3.0 entry points of `$model`, whose GUID is the constant `$guid`; their components
 /// carry the FMI 3.0 model id of the model id `$id`. Use [`crate::export_fmu!`].
 #[doc(hidden)]
@@ -100,8 +82,8 @@ macro_rules! __export_fmi3 {
         pub extern "C" fn fmi3GetVersion() -> *const ::std::ffi::c_char {
             _fmi3::get_version()
         }
-        $crate::__fmi3_forward! {
-            $model, _FMI3_ID;
+        $crate::__fmi_forward! {
+            $model, _FMI3_ID, fmi3Instance => fmi3Status;
             fmi3SetDebugLogging(
                 on: fmi3Boolean,
                 n: usize,

@@ -66,12 +66,13 @@ pub fn get_version() -> *const c_char {
 
 /// What the three fmi3Instantiate... functions have in common: the importer's logger, then
 /// [`new_component`] (shared with fmi2Instantiate: name and token checks, a new FMI 3.0
-/// instance of `interface` behind a component header, or NULL after a message).
+/// instance of `interface` behind a component header, or NULL after a message). `interface`
+/// is the interface type to instantiate, or why this call is refused (an argument the FMU
+/// cannot honour, an interface it does not offer).
 unsafe fn instantiate<M: Model, const ID: u64>(
     func: &str,
     guid_compiled: &'static str,
-    interface: Option<Interface>,
-    refusal: Option<String>,
+    interface: Result<Interface, String>,
     instance_name: fmi3String,
     token: fmi3String,
     logging_on: fmi3Boolean,
@@ -82,11 +83,6 @@ unsafe fn instantiate<M: Model, const ID: u64>(
         f: log_message,
         env,
     };
-    let interface = || match (refusal, interface) {
-        (Some(why), _) => Err(why),
-        (None, None) => Err("internal: no interface type".into()),
-        (None, Some(i)) => Ok(i),
-    };
     new_component::<M, _>(
         func,
         &FMI3,
@@ -95,7 +91,7 @@ unsafe fn instantiate<M: Model, const ID: u64>(
         log,
         guid_compiled,
         instance_name,
-        interface,
+        || interface,
         token,
         logging_on != 0,
     )
@@ -111,17 +107,18 @@ pub unsafe fn instantiate_model_exchange<M: Model, const ID: u64>(
     env: fmi3InstanceEnvironment,
     log_message: Option<fmi3LogMessageCallback>,
 ) -> fmi3Instance {
-    let refusal = (!Instance::<M>::supports(Interface::ModelExchange)).then(|| {
-        format!(
+    let interface = if Instance::<M>::supports(Interface::ModelExchange) {
+        Ok(Interface::ModelExchange)
+    } else {
+        Err(format!(
             "{} is a Co-Simulation FMU only (it has no continuous states)",
             M::info().model_identifier
-        )
-    });
+        ))
+    };
     instantiate::<M, ID>(
         "fmi3InstantiateModelExchange",
         guid_compiled,
-        Some(Interface::ModelExchange),
-        refusal,
+        interface,
         instance_name,
         token,
         logging_on,
@@ -147,23 +144,22 @@ pub unsafe fn instantiate_co_simulation<M: Model, const ID: u64>(
 ) -> fmi3Instance {
     // FMI 3.0 §4.3.1: eventModeUsed may only be true if hasEventMode = true, otherwise the FMU
     // must raise an error.
-    let refusal = if event_mode_used != 0 {
-        Some("eventModeUsed = true, but this FMU has no Event Mode in Co-Simulation (hasEventMode=false); instantiate with eventModeUsed = false".to_string())
+    let interface = if event_mode_used != 0 {
+        Err("eventModeUsed = true, but this FMU has no Event Mode in Co-Simulation (hasEventMode=false); instantiate with eventModeUsed = false".to_string())
     } else if n_required_intermediate_variables > 0 {
         // §2.3.1: "All variables referenced in this set must be marked with the attribute
         // intermediateUpdate = true in the model description"; no variable of this FMU is.
-        Some(intermediate_refusal::<M>(
+        Err(intermediate_refusal::<M>(
             required_intermediate_variables,
             n_required_intermediate_variables,
         ))
     } else {
-        None
+        Ok(Interface::CoSimulation)
     };
     instantiate::<M, ID>(
         "fmi3InstantiateCoSimulation",
         guid_compiled,
-        Some(Interface::CoSimulation),
-        refusal,
+        interface,
         instance_name,
         token,
         logging_on,
@@ -201,8 +197,7 @@ pub unsafe fn instantiate_scheduled_execution<M: Model, const ID: u64>(
     instantiate::<M, ID>(
         "fmi3InstantiateScheduledExecution",
         guid_compiled,
-        None,
-        Some(format!(
+        Err(format!(
             "{} does not offer Scheduled Execution (no ScheduledExecution element)",
             M::info().model_identifier
         )),

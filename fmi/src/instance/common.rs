@@ -5,7 +5,7 @@
 
 use crate::logging::{category_index, CATEGORIES};
 use crate::model::{Access, Model, Var};
-use crate::sequence::{Edition, Func, Interface, MachineState, Version, FMI2, FMI3};
+use crate::sequence::{Edition, Func, Interface, MachineState, States, Version, FMI2, FMI3};
 use crate::snapshot::{Core, TimeFloor};
 
 /// `fmi2Status`.
@@ -55,6 +55,9 @@ pub struct Instance<M: Model> {
     pub(crate) name: String,
     pub(super) edition: &'static Edition,
     pub(super) interface: Interface,
+    /// The states of a running simulation for this edition and interface type
+    /// ([`Edition::running`]): where the Real Get and Set take their fast paths.
+    pub(super) running: States,
     /// Model Exchange: (state, derivative) value references, in state-vector order.
     pub(super) states: Vec<(usize, usize)>,
     /// Model Exchange: time, inputs or states changed since the last `Model::evaluate`.
@@ -163,6 +166,7 @@ impl<M: Model> Instance<M> {
             name: name.to_string(),
             edition,
             interface,
+            running: edition.running(interface),
             states,
             stale: true,
             jac: if M::PROVIDES_DIRECTIONAL_DERIVATIVE {

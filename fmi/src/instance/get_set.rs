@@ -166,6 +166,13 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
+    /// Is the simulation running: initialization is over (no preview, no start-value rules)
+    /// and the edition's table allows Set ([`crate::sequence::Edition::running`])? There the
+    /// Real Get and Set take their allocation-free fast paths.
+    fn running(&self) -> bool {
+        self.running.contains(self.core.state)
+    }
+
     /// Get without allocation on the hot path: Real values into a slice.
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Status {
         let func = self.edition.get_real;
@@ -176,13 +183,7 @@ impl<M: Model> Instance<M> {
             self.refresh();
         }
         self.refresh_derivatives_for(vrs);
-        if matches!(
-            self.core.state,
-            MachineState::StepComplete
-                | MachineState::StepMode
-                | MachineState::EventMode
-                | MachineState::ContinuousTimeMode
-        ) {
+        if self.running() {
             // Fast path (every communication step): no preview, no allocation.
             for (k, &vr) in vrs.iter().enumerate() {
                 match self.vars.get(vr as usize).map(|v| &v.access) {
@@ -324,13 +325,7 @@ impl<M: Model> Instance<M> {
 
     /// Set Real values; the hot path of every communication step.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
-        if matches!(
-            self.core.state,
-            MachineState::StepComplete
-                | MachineState::StepMode
-                | MachineState::EventMode
-                | MachineState::ContinuousTimeMode
-        ) {
+        if self.running() {
             // Fast path: inputs only (in continuous-time mode continuous ones), checked one by
             // one before any change.
             let ctm = self.core.state == MachineState::ContinuousTimeMode;

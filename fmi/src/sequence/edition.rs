@@ -5,7 +5,7 @@
 //! without branches on the version.
 
 use super::machine::{Func, Interface, MachineState, Version};
-use super::tables::{ALL_STATES, CFG, CTM, EM, ERR, FAT, SC, SCA, SF, SM};
+use super::tables::{ALL_STATES, CFG, CTM, EM, ERR, FAT, INI, INS, SC, SCA, SF, SM};
 use crate::logging::{escape, escape3};
 
 impl Version {
@@ -124,6 +124,18 @@ impl Edition {
         mask & state.bit() != 0
     }
 
+    /// The states of `interface` in which Set is allowed once initialization is over
+    /// (stepComplete, Step Mode, Event Mode, Continuous-Time Mode): the running simulation,
+    /// where Get and Set of Real values take their allocation-free paths. Read once per
+    /// instance, so that the test of every communication step is one bit.
+    pub fn running(&self, interface: Interface) -> States {
+        let set = match interface {
+            Interface::CoSimulation => self.co_simulation[Func::Set as usize],
+            Interface::ModelExchange => self.model_exchange[Func::Set as usize],
+        };
+        States(set & !(INS | CFG | INI))
+    }
+
     /// Can an instance of this edition and interface type be in `state`?
     pub fn has_state(&self, interface: Interface, state: MachineState) -> bool {
         let states = match interface {
@@ -131,6 +143,16 @@ impl Edition {
             Interface::ModelExchange => self.model_exchange_states,
         };
         states & state.bit() != 0
+    }
+}
+
+/// A set of states (see [`Edition::running`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct States(u16);
+
+impl States {
+    pub fn contains(self, state: MachineState) -> bool {
+        self.0 & state.bit() != 0
     }
 }
 

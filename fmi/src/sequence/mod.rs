@@ -7,5 +7,5 @@ pub mod edition;
 pub mod machine;
 pub mod tables;
 
-pub use edition::{Edition, TimeLimit, FMI2, FMI3};
+pub use edition::{Edition, States, TimeLimit, FMI2, FMI3};
 pub use machine::{Func, Interface, MachineState, Version};
