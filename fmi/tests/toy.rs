@@ -1535,6 +1535,25 @@ fn fmi3_states_serialize_and_do_not_cross_versions() {
     assert!(last(&msgs2).contains("stepMode"), "{}", last(&msgs2));
 }
 
+/// A serialized FMU state (checksum intact) that says its instance was in FMI 2.0's `fatal`,
+/// where no FMU state can be taken, is refused: restored, it would leave an instance on which
+/// not even fmi2FreeFMUstate is allowed.
+#[test]
+fn a_state_in_fatal_is_refused() {
+    let (mut i, _) = ready();
+    let snap = i.get_state().unwrap();
+    let bytes = i.serialize(&snap).unwrap();
+    let mut core = fmi::snapshot::deserialize::<Toy>(i.guid(), &bytes).unwrap();
+    core.state = fmi::sequence::MachineState::Fatal;
+    let forged = fmi::snapshot::serialize(i.guid(), &core).unwrap();
+    let (mut k, msgs) = toy();
+    assert!(k.deserialize(&forged).is_err());
+    assert_eq!(
+        last(&msgs),
+        "fmi2DeSerializeFMUstate: serialized FMU state: the FMU state is in state fatal, in which no FMU state can be taken"
+    );
+}
+
 /// An FMU-state pointer of one FMI version is refused by fmi3SetFMUState / fmi2SetFMUstate and
 /// by serialization of the other version (the states differ), with a message; the instance is
 /// then Terminated (3.0) or in `error` (2.0), as after any error.
@@ -2098,7 +2117,7 @@ fn the_alias_rules_on_edited_descriptions() {
         r.start = Some(1.0);
     }
     assert_eq!(
-        check_alias_sets(&md).unwrap_err().0,
+        check_alias_sets(&md).unwrap_err(),
         "alias set y, y_alias (Real value reference 1): y and y_alias all have a start attribute; at most one non-constant variable of an alias set may have one (FMI 2.0 section 2.2.7)"
     );
     let mut md = legal.clone();
@@ -2111,7 +2130,7 @@ fn the_alias_rules_on_edited_descriptions() {
         r.start = Some(i as f64);
     }
     assert_eq!(
-        check_alias_sets(&md).unwrap_err().0,
+        check_alias_sets(&md).unwrap_err(),
         "alias set y, y_alias (Real value reference 1): constants y and y_alias have different start values (FMI 2.0 section 2.2.7)"
     );
 
@@ -2119,7 +2138,7 @@ fn the_alias_rules_on_edited_descriptions() {
     let at = |vr| fmi::describe::fmi3::from_fmi2(&toy2, vr, None, false);
     assert_eq!(check_value_references3(&at(9)), Ok(()));
     assert_eq!(
-        check_value_references3(&at(2)).unwrap_err().0,
+        check_value_references3(&at(2)).unwrap_err(),
         "k and time have the same value reference 2; FMI 3.0 requires unique value references (section 2.4.7)"
     );
     let mut md3 = at(9);
@@ -2127,7 +2146,7 @@ fn the_alias_rules_on_edited_descriptions() {
         t.start = Some(0.0);
     }
     assert_eq!(
-        check_value_references3(&md3).unwrap_err().0,
+        check_value_references3(&md3).unwrap_err(),
         "time: the independent variable must be a Float64 without a start value (FMI 3.0 section 2.4.7.4)"
     );
 }

@@ -496,7 +496,10 @@ fn unknown_and_wrong_type_value_references() {
                         } else {
                             buf[0] as u32 as i32 as i64
                         };
-                        assert_eq!(x as f64, v.start.unwrap(), "{} start", v.name);
+                        // (a calculated parameter has no start value to compare)
+                        if let Some(start) = v.start {
+                            assert_eq!(x as f64, start, "{} start", v.name);
+                        }
                     }
                 } else {
                     // The refusal names the variable's type and the function's type.

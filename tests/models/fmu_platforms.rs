@@ -360,8 +360,12 @@ fn macos_dylibs_and_the_universal_darwin64_file() {
             "documentation/index.html"
         ]
     );
+    // the packager's words on how each platform was tested go into the page's table
     let b = write_fmu_for::<Ctrl, _>(
-        untested,
+        |p| match p {
+            Platform::Darwin64 => "built and checked, not run",
+            _ => "",
+        },
         &[(Platform::Linux64, &so), (Platform::Darwin64, &universal)],
         &dir.join("b"),
     )
@@ -369,6 +373,42 @@ fn macos_dylibs_and_the_universal_darwin64_file() {
     assert_eq!(
         read_entry(&b, "binaries/darwin64/AdaptiveFeedforward.dylib"),
         fat
+    );
+    // the same from bytes in memory (how fmu_pack passes the universal file: no scratch file)
+    let c = write_fmu_for::<Ctrl, _>(
+        untested,
+        &[
+            (Platform::Linux64, fmi::package::Source::File(&so)),
+            (
+                Platform::Darwin64,
+                fmi::package::Source::Bytes {
+                    name: "the universal file",
+                    bytes: &fat,
+                },
+            ),
+        ],
+        &dir.join("c"),
+    )
+    .unwrap();
+    assert_eq!(
+        read_entry(&c, "binaries/darwin64/AdaptiveFeedforward.dylib"),
+        fat
+    );
+    let e = write_fmu_for::<Ctrl, _>(
+        untested,
+        &[(
+            Platform::Darwin64,
+            fmi::package::Source::Bytes {
+                name: "the universal file",
+                bytes: b"not a dylib",
+            },
+        )],
+        &dir.join("d"),
+    )
+    .unwrap_err();
+    assert!(
+        e.starts_with("the universal file does not contain GUID"),
+        "{e}"
     );
     // the page's platform table names each binary as read from its bytes
     let html = String::from_utf8(read_entry(&b, "documentation/index.html")).unwrap();

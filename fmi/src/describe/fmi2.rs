@@ -167,7 +167,7 @@ fn scalar<M: Model>(vr: u32, v: &Var<M>, start: &M, derivative: Option<u32>) -> 
 /// and checked against the alias rules of FMI 2.0 §2.2.7 ([`check_alias_sets`]).
 pub fn model_description<M: Model>(guid: &str) -> Result<md::ModelDescription, DeclarationError> {
     let md = declared_description::<M>(guid)?;
-    check_alias_sets(&md)?;
+    check_alias_sets(&md).map_err(DeclarationError)?;
     Ok(md)
 }
 

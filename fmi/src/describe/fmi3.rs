@@ -51,7 +51,7 @@ pub fn model_description3<M: Model>(
         time_unit,
         M::PROVIDES_DIRECTIONAL_DERIVATIVE,
     );
-    super::rules::check_value_references3(&md3)?;
+    super::rules::check_value_references3(&md3).map_err(DeclarationError)?;
     Ok(md3)
 }
 

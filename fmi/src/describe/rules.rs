@@ -1,7 +1,8 @@
 //! The value-reference rules of both editions, checked on the derived descriptions: FMI 2.0
 //! §2.2.7 (alias sets) on the 2.0 description, FMI 3.0 §2.4.7 (unique value references, one
 //! independent variable) on the 3.0 one. A description that breaks one is refused with a
-//! message that names the variables; nothing is written.
+//! message that names the variables (the derivations make it a `DeclarationError`); nothing is
+//! written.
 //!
 //! In FMI 2.0 the variables of one base type (`Real`, `Integer`/`Enumeration`, `Boolean`,
 //! `String`) that share a value reference are one *alias set*: one value under several names.
@@ -15,7 +16,6 @@
 //!   start value;
 //! * the Real variables of a set have the same unit (one value cannot be in two units).
 
-use super::fmi2::DeclarationError;
 use md::{fmi3, Causality, Initial, Variability, VariableKind};
 use model_description as md;
 
@@ -49,7 +49,7 @@ fn settable(v: &md::ScalarVariable) -> bool {
 
 /// FMI 2.0 §2.2.7: the alias sets of `md` (variables of one base type at one value reference)
 /// keep the rules listed in the [module](self) documentation.
-pub fn check_alias_sets(md: &md::ModelDescription) -> Result<(), DeclarationError> {
+pub fn check_alias_sets(md: &md::ModelDescription) -> Result<(), String> {
     let vars = &md.model_variables.variables;
     for (i, a) in vars.iter().enumerate() {
         let base = base_type(&a.kind);
@@ -72,10 +72,10 @@ pub fn check_alias_sets(md: &md::ModelDescription) -> Result<(), DeclarationErro
         };
         let all = names(&|_| true).join(", ");
         let err = |rule: String| {
-            Err(DeclarationError(format!(
+            Err(format!(
                 "alias set {all} ({base} value reference {}): {rule} (FMI 2.0 section 2.2.7)",
                 a.value_reference
-            )))
+            ))
         };
         let setters = names(&settable);
         if setters.len() > 1 {
@@ -125,7 +125,7 @@ pub fn check_alias_sets(md: &md::ModelDescription) -> Result<(), DeclarationErro
 /// FMI 3.0 §2.4.7: every variable has its own value reference (3.0 has no typed aliases; an
 /// `<Alias>` element names the same variable), and there is exactly one independent variable, a
 /// Float64 without a start value.
-pub fn check_value_references3(md: &fmi3::ModelDescription) -> Result<(), DeclarationError> {
+pub fn check_value_references3(md: &fmi3::ModelDescription) -> Result<(), String> {
     let vars = &md.model_variables.variables;
     for (i, v) in vars.iter().enumerate() {
         let c = v.common();
@@ -133,12 +133,12 @@ pub fn check_value_references3(md: &fmi3::ModelDescription) -> Result<(), Declar
             .iter()
             .find(|w| w.value_reference() == c.value_reference)
         {
-            return Err(DeclarationError(format!(
+            return Err(format!(
                 "{} and {} have the same value reference {}; FMI 3.0 requires unique value references (section 2.4.7)",
                 w.common().name,
                 c.name,
                 c.value_reference
-            )));
+            ));
         }
     }
     let independent: Vec<&fmi3::Variable> = vars
@@ -147,13 +147,13 @@ pub fn check_value_references3(md: &fmi3::ModelDescription) -> Result<(), Declar
         .collect();
     match independent[..] {
         [fmi3::Variable::Float64(t)] if t.start.is_none() => Ok(()),
-        [t] => Err(DeclarationError(format!(
+        [t] => Err(format!(
             "{}: the independent variable must be a Float64 without a start value (FMI 3.0 section 2.4.7.4)",
             t.common().name
-        ))),
-        _ => Err(DeclarationError(format!(
+        )),
+        _ => Err(format!(
             "{} independent variables; FMI 3.0 requires exactly one (section 2.4.7.4)",
             independent.len()
-        ))),
+        )),
     }
 }

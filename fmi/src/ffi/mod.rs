@@ -2,7 +2,8 @@
 //! [`types`] the C types of both standards; [`shared`] the handle, argument checks, panic
 //! containment, FMU-state pointers and the entry-point bodies both editions share; [`fmi2`]
 //! and [`fmi3`] the bodies of each edition's own entry points; `export2.rs` and `export3.rs`
-//! the `extern "C"` symbol tables of each edition, which [`crate::export_fmu!`] expands. Every
+//! the `extern "C"` symbol tables of each edition, which [`crate::export_fmu!`] expands
+//! (`forward.rs`: the macro of their forwarding rows). Every
 //! pointer is checked; no panic unwinds into the importer.
 //!
 //! Imports go one way: `fmi2` and `fmi3` use `shared` and `types`, `shared` uses `types`; the
@@ -20,22 +21,7 @@ pub mod types;
 
 mod export2;
 mod export3;
-
-/// The entry points of a symbol table (`export2.rs`, `export3.rs`) that pass their arguments
-/// on to a function of `crate::ffi::<module>` instantiated for the model: one row
-/// `fmiXName(the arguments after the instance) => module::function(what it is passed after the
-/// instance);` a function, whose instance argument has the C type `$c` and whose result the C
-/// type `$status`. Used by [`crate::export_fmu!`] only.
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __fmi_forward {
-    ($model:ty, $id:ident, $c:ty => $status:ty; $($name:ident($($arg:ident: $t:ty),* $(,)?) => $m:ident::$f:ident($($pass:expr),* $(,)?);)*) => {$(
-        #[no_mangle]
-        pub unsafe extern "C" fn $name(c: $c, $($arg: $t),*) -> $status {
-            $crate::ffi::$m::$f::<$model, $id>(c, $($pass),*)
-        }
-    )*};
-}
+mod forward;
 
 /// Export the FMI 2.0 and the FMI 3.0 C API of a model type (co-simulation, and the Model
 /// Exchange functions, which answer Error unless the model declares continuous states). Use

@@ -56,10 +56,21 @@ impl<M: Model> Instance<M> {
         ))
     }
 
-    /// Can an instance of this interface type be in `state`? (An FMU state taken by a
-    /// co-simulation instance in stepComplete cannot be restored into a Model Exchange one.)
+    /// Can an instance of this interface type be in `state`, and take an FMU state there? (An
+    /// FMU state taken by a co-simulation instance in stepComplete cannot be restored into a
+    /// Model Exchange one; no FMU state is taken in FMI 2.0's `fatal`, so a buffer that says
+    /// so is forged.)
     fn state_fits(&self, state: MachineState) -> Result<(), String> {
-        if self.edition.has_state(self.interface, state) {
+        if !self
+            .edition
+            .allowed(Func::GetFmuState, self.interface, state)
+            && self.edition.has_state(self.interface, state)
+        {
+            Err(format!(
+                "the FMU state is in state {}, in which no FMU state can be taken",
+                self.edition.state_name(state)
+            ))
+        } else if self.edition.has_state(self.interface, state) {
             Ok(())
         } else {
             Err(format!(
