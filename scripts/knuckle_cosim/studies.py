@@ -208,6 +208,7 @@ def add_arguments(ap):
     g.add_argument("--workers", type=int, help="LocalCluster worker processes (default: the cores available)")
     g.add_argument("--scheduler", metavar="ADDRESS", help="address of a running dask scheduler")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar or per-point lines")
+    sweep.add_engine_argument(ap)
 
 
 def run(a):
@@ -229,7 +230,7 @@ def run(a):
         for name, pts, cols in jobs:
             print(f"studies: {name}: {len(pts)} points of {cfg['t_end']:g} s", flush=True)
             rows, skipped, w = sweep.run_points(pts, cols, out / name / "sweep.csv", client,
-                                                progress=not a.no_progress)
+                                                progress=not a.no_progress, engine=a.engine)
             total += len(rows)
             wall += w
     figs = out / "figures"

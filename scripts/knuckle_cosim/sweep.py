@@ -68,9 +68,10 @@ import numpy as np
 from . import CTRL_FMU, PLANT_FMU
 from .errors import UserError
 
-ROW_METRICS = ["status", "verdict", "rms_e_mm", "max_abs_e_mm", "z_ff_pos_final", "z_ff_neg_final",
+ROW_METRICS = ["status", "verdict", "rms_e_mm", "max_abs_e_mm", "z_ff_pos_final", "z_ff_neg_final", "ff_share_pct",
                "t_band_z_pos_s", "t_band_z_neg_s", "t_conv_s", "z_drift_pct", "z_ripple_pct", "e_period_defect_pct",
-               "wall_time_s", "worker", "error"]
+               "wall_time_s", "worker", "engine", "error"]
+ENGINES = ("container", "python")  # engine.py (the toolbox's container, the default) or cosim.py (our master)
 Z_TOL = 0.02  # states: max - min over W relative to |z(T)|
 E_PERIODIC_TOL = 0.10  # e(t) - e(t-P) over the last period, relative RMS ...
 E_PERIODIC_FLOOR = 0.5e-3  # m ... unless below 0.5 mm RMS (a third of the best RMS error, 1.6 mm)
@@ -184,13 +185,25 @@ def run_point(point, blobs):
     try:
         fmus = _local_fmus(blobs)
         T = point["t_end"]
-        res = run_closed_loop(point["ctrl"], point["plant"], t_end=T, h=point["h"], ctrl_fmu=fmus["ctrl"],
-                              plant_fmu=fmus["plant"], label="sweep")
+        row["engine"] = point.get("engine", "container")
+        if row["engine"] == "container":
+            from .engine import engine_for
+
+            res = engine_for(fmus["ctrl"], fmus["plant"]).run(point["ctrl"], point["plant"], T, point["h"],
+                                                               label="sweep")
+        else:
+            res = run_closed_loop(point["ctrl"], point["plant"], t_end=T, h=point["h"], ctrl_fmu=fmus["ctrl"],
+                                  plant_fmu=fmus["plant"], label="sweep")
         m = metrics.compute(res, window=((1 - WINDOW) * T, T))
-        verdict, drift, ripple, defect = stability_verdict(res.t, res.ctrl["e"], res.ctrl["z_ff_pos"],
-                                                           res.ctrl["z_ff_neg"], res.ctrl["v_ref"])
+        e = res.ctrl["e"]
+        if res.extra.get("span_start"):  # the engine's window mode: no e before its span (NaN there)
+            e = e.copy()
+            e[:res.extra["span_start"]] = 0.0
+        verdict, drift, ripple, defect = stability_verdict(res.t, e, res.ctrl["z_ff_pos"], res.ctrl["z_ff_neg"],
+                                                           res.ctrl["v_ref"])
         row.update(status="ok", verdict=verdict, rms_e_mm=m["rms_e_mm"], max_abs_e_mm=m["max_abs_e_mm"],
                    z_ff_pos_final=m["z_ff_pos_final"], z_ff_neg_final=m["z_ff_neg_final"],
+                   ff_share_pct=m["ff_share_pct"],
                    t_band_z_pos_s=m["t_band_z_pos_s"], t_band_z_neg_s=m["t_band_z_neg_s"],
                    t_conv_s=convergence_time(res.t, res.ctrl["z_ff_pos"], res.ctrl["z_ff_neg"], res.ctrl["v_ref"]),
                    z_drift_pct=100 * drift, z_ripple_pct=100 * ripple, e_period_defect_pct=100 * defect,
@@ -310,8 +323,10 @@ def _scattered(client, blobs):
     return _SCATTERED[key]
 
 
-def run_points(points, key_cols, csv_path, client, progress=True, ctrl_fmu=CTRL_FMU, plant_fmu=PLANT_FMU):
-    """Run ``points`` (dicts with key, ctrl, plant, t_end, h) on ``client``; rows appended to
+def run_points(points, key_cols, csv_path, client, progress=True, ctrl_fmu=CTRL_FMU, plant_fmu=PLANT_FMU,
+               engine="container"):
+    """Run ``points`` (dicts with key, ctrl, plant, t_end, h) on ``client`` with ``engine`` (one of
+    ENGINES); rows appended to
     ``csv_path`` as they finish, points with an ok row of the same key skipped. Returns (rows of
     this run, points skipped, wall time [s] from the first submitted point to the last result)."""
     from dask.distributed import as_completed
@@ -347,7 +362,9 @@ def run_points(points, key_cols, csv_path, client, progress=True, ctrl_fmu=CTRL_
     blob_f = _scattered(client, blobs)
     rows = []
     wall0 = time.perf_counter()
-    futures = [client.submit(run_point, p, blob_f, pure=False) for p in todo]
+    if engine not in ENGINES:
+        raise UserError(f"--engine {engine}: allowed: {', '.join(ENGINES)}")
+    futures = [client.submit(run_point, {**p, "engine": engine}, blob_f, pure=False) for p in todo]
     live = progress and sys.stderr.isatty()
     bar = tqdm(total=len(points), initial=skipped, desc="points", unit="pt", disable=not live,
                file=sys.stderr, dynamic_ncols=True)
@@ -374,7 +391,7 @@ def run_points(points, key_cols, csv_path, client, progress=True, ctrl_fmu=CTRL_
 
 
 def run_sweep(params, scenario="nominal", t_end=200.0, h=1e-3, out=Path("results/sweep"), workers=None,
-              scheduler=None, progress=True, ctrl_fmu=CTRL_FMU, plant_fmu=PLANT_FMU):
+              scheduler=None, progress=True, ctrl_fmu=CTRL_FMU, plant_fmu=PLANT_FMU, engine="container"):
     """The grid of ``params`` on Dask into ``out/sweep.csv``; returns what ``run_points`` does."""
     points = grid(params, scenario, t_end, h)
     key_cols = ["scenario", "t_end_s", "h_s"] + [p[0] for p in params]
@@ -385,9 +402,9 @@ def run_sweep(params, scenario="nominal", t_end=200.0, h=1e-3, out=Path("results
             old = list(csv.DictReader(f))
         done = {_key(r, key_cols) for r in old if r.get("status") == "ok"}
         if all(_key(p["key"], key_cols) in done for p in points):
-            return run_points(points, key_cols, csv_path, None, progress, ctrl_fmu, plant_fmu)
+            return run_points(points, key_cols, csv_path, None, progress, ctrl_fmu, plant_fmu, engine)
     with dask_client(workers, scheduler) as client:
-        return run_points(points, key_cols, csv_path, client, progress, ctrl_fmu, plant_fmu)
+        return run_points(points, key_cols, csv_path, client, progress, ctrl_fmu, plant_fmu, engine)
 
 
 def add_arguments(ap):
@@ -401,6 +418,13 @@ def add_arguments(ap):
     g.add_argument("--workers", type=int, help="LocalCluster worker processes (default: the cores available)")
     g.add_argument("--scheduler", metavar="ADDRESS", help="address of a running dask scheduler, e.g. tcp://127.0.0.1:8786")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar or per-point lines")
+    add_engine_argument(ap)
+
+
+def add_engine_argument(ap):
+    ap.add_argument("--engine", choices=ENGINES, default="container",
+                    help="container: each point inside the FMU Manipulation Toolbox's container (default); "
+                         "python: our fmpy master (knuckle_cosim.cosim); the same rows to the last bit")
 
 
 def run(a):
@@ -408,7 +432,7 @@ def run(a):
         raise UserError(f"--workers {a.workers}: must be >= 1")
     params = parse_params(a.param)
     rows, skipped, wall = run_sweep(params, a.scenario, a.t_end, a.h, a.out, a.workers, a.scheduler,
-                                    progress=not a.no_progress)
+                                    progress=not a.no_progress, engine=a.engine)
     failed = [r for r in rows if r["status"] != "ok"]
     where = f"scheduler {a.scheduler}" if a.scheduler else f"LocalCluster, {a.workers or 'all'} workers"
     rate = 60.0 * len(rows) / wall if wall > 0 else math.nan
