@@ -26,6 +26,9 @@
 #   MACOS=auto/1/0        the same for the macOS binaries
 #   ZIG=auto/1/0          the same for the glibc 2.17 floor of linux64 (0: link with the
 #                         system linker against the machine's glibc)
+# The packer fmu_pack is built by the same linux64 build (zig, or the system linker with ZIG=0),
+# so the workspace is compiled once for this machine. Last, scripts/build_container.sh builds the
+# container runtime of ClosedLoop.fmu (target/container/).
 # The cross builds go to $CARGO_TARGET_DIR/cross (default target/cross) so that they never
 # invalidate the host build; their cargo configurations are scripts/cross/*.toml. The aarch64
 # binaries are in target/cross/aarch64-unknown-linux-gnu/release/lib<crate>.so ($arm_dir
@@ -61,6 +64,10 @@ missing=$(zig_missing)
 if [ "$ZIG" != 0 ] && [ -z "$missing" ]; then
   "${zig_env[@]}" "$ZIGBUILD" zigbuild --release --locked \
     --target x86_64-unknown-linux-gnu.2.17 -p adaptive-feedforward-fmu -p knuckle-cylinder-fmu
+  # the packer from the same build (the same triple and flags: only its own crate compiles), so
+  # the workspace is compiled once for this machine, not once more for the host triple
+  "${zig_env[@]}" "$ZIGBUILD" zigbuild --release --locked \
+    --target x86_64-unknown-linux-gnu.2.17 -p knuckle --bin fmu_pack
   linux_dir="$target/x86_64-unknown-linux-gnu/release"
   echo "build_fmus: linux64 built against glibc 2.17 (zig) in ${SECONDS} s" >&2
 else
@@ -77,9 +84,9 @@ build_fmus: ***   bash scripts/venv_cross.sh   (pip from PyPI; no root needed)
 build_fmus: *** and then this script again.
 MSG
   cargo build --release --locked -p adaptive-feedforward-fmu -p knuckle-cylinder-fmu
+  cargo build --release --locked -p knuckle --bin fmu_pack
   echo "build_fmus: linux64 built in ${SECONDS} s (glibc of this machine)" >&2
 fi
-cargo build --release --locked -p knuckle --bin fmu_pack
 
 # The Debian toolchain of the cross builds (never the rustup proxies in ~/.cargo/bin).
 CROSS_RUSTC=${CROSS_RUSTC:-/usr/bin/rustc}
@@ -220,4 +227,9 @@ pack=(--linux "$linux_dir" --out target/fmu)
 if [ -n "$win_dir" ]; then pack+=(--windows "$win_dir"); fi
 if [ -n "$arm_dir" ]; then pack+=(--aarch64 "$arm_dir"); fi
 if [ ${#mac_dirs[@]} -eq 2 ]; then pack+=(--macos-x86_64 "${mac_dirs[0]}" --macos-aarch64 "${mac_dirs[1]}"); fi
-"$target/release/fmu_pack" "${pack[@]}"
+"$linux_dir/fmu_pack" "${pack[@]}"
+# The container runtime of target/fmu/ClosedLoop.fmu (python -m knuckle_cosim system): the FMU
+# Manipulation Toolbox's C sources, for the same platforms (scripts/build_container.sh).
+t0=$SECONDS
+bash scripts/build_container.sh
+echo "build_fmus: container runtime built in $((SECONDS - t0)) s" >&2

@@ -76,7 +76,8 @@ def build_container(path, ctrl_fmu, plant_fmu, identifier="ClosedLoop", outputs=
     a GUID derived from the two nested ones (the runtime does not check it), so that the same FMUs
     give the same bytes; the builder's names of the two links' local variables (``plant.x``,
     ``controller.u``, the same as the outputs) get the prefix ``link.``; the default experiment's
-    step is ``output_step`` if given. With ``runtime_dir`` (scripts/build_container.sh), its
+    step is ``output_step`` if given; the plant is initialized first (``_plant_initialized_first``).
+    With ``runtime_dir`` (scripts/build_container.sh), its
     runtime replaces the builder's prebuilt one, and a platform it has no build for is left out.
     """
     import re
@@ -131,6 +132,8 @@ def build_container(path, ctrl_fmu, plant_fmu, identifier="ClosedLoop", outputs=
                         text = re.sub(r'(<DefaultExperiment\b[^>]*\bstepSize=")[^"]*"', rf'\g<1>{output_step}"',
                                       text, count=1)
                     data = text.encode("utf-8")
+                elif n == "resources/container.txt":
+                    data = _plant_initialized_first(data.decode("utf-8")).encode("utf-8")
                 elif runtime_dir is not None and n.startswith("binaries/") and n.count("/") == 2:
                     ours = Path(runtime_dir) / n.split("/")[1] / ("container" + Path(n).suffix)
                     if not ours.is_file():
@@ -139,6 +142,20 @@ def build_container(path, ctrl_fmu, plant_fmu, identifier="ClosedLoop", outputs=
                 dst.writestr(zipfile.ZipInfo(n, date_time=(1980, 1, 1, 0, 0, 0)), data, zipfile.ZIP_DEFLATED)
         part.replace(path)
     return path
+
+
+def _plant_initialized_first(txt):
+    """container.txt with the initialization order "1 0": the builder cuts the loop before the
+    first FMU of the configuration (the controller, which must step first), so the controller would
+    be initialized with x = 0 instead of the plant's initial x. Initialized after the plant, it gets
+    the plant's x through the link, as our master gives it; the step order stays the
+    configuration's (controller, plant)."""
+    lines = txt.split("\n")
+    i = lines.index("# Initialization order of the embedded FMU's")
+    if lines[i + 1].split() != ["0", "1"]:
+        raise RunError(f"container.txt: initialization order {lines[i + 1]!r}, expected '0 1'")
+    lines[i + 1] = "1 0"
+    return "\n".join(lines)
 
 
 class _Described:
@@ -421,7 +438,7 @@ def engine_for(ctrl_fmu, plant_fmu):
     content and machine (in the temporary directory, written under another name and renamed);
     each process extracts its own copy, since a point rewrites its datalog configuration."""
     data = Path(ctrl_fmu).read_bytes() + Path(plant_fmu).read_bytes()
-    key = hashlib.sha256(data + ENGINE.encode()).hexdigest()[:16]
+    key = hashlib.sha256(data + Path(__file__).read_bytes()).hexdigest()[:16]  # the FMUs and this builder
     eng = _ENGINES.get(key)
     if eng is None or not eng.unzipdir.is_dir():
         built = Path(tempfile.gettempdir()) / f"knuckle_cosim_engine_{key}.fmu"

@@ -261,124 +261,37 @@ def validate_ssp(path=SSP_PATH):
     return out
 
 
-# The container's signals and parameters: (component, variable). Outputs of the components become
-# outputs of the container, parameters stay parameters (set before initialization).
+# The container's outputs: (component, variable), exposed as ``component.variable``. Every
+# parameter of both FMUs is a parameter of the container too (the builder's auto_parameter rule),
+# and the plant's inputs the loop leaves free are container inputs.
 LOOP_OUTPUTS = [("controller", n) for n in ("u", "x_ref", "v_ref", "e", "u_ff", "u_fb", "z_ff_pos", "z_ff_neg")] + [
     ("plant", n) for n in ("x", "v", "p_A", "p_B", "u_s", "Q_in", "F_cyl")]
-LOOP_PARAMETERS = [("controller", n) for n in ("law", "kp", "gamma_mit", "gamma_ss", "k_e", "deadband_compensation",
-                                                 "u_db_pos", "u_db_neg")] + [
-    ("plant", n) for n in ("K_out", "K_in", "u_db_pos_pl", "u_db_neg_pl")]
 LOOP_STEP = 1e-3  # the container's fixed internal step = our master's communication step
 LOOP_OUTPUT_STEP = 0.1  # the default experiment's communication step (a multiple of LOOP_STEP)
+# the container runtime built from the toolbox's sources by scripts/build_container.sh
+RUNTIME_DIR = REPO / "target" / "container"
+RUNTIME = {"linux64": "so", "win64": "dll", "darwin64": "dylib"}
 
 
-def write_container_fmu(path=LOOP_FMU, ctrl_fmu=CTRL_FMU, plant_fmu=PLANT_FMU):
-    """ClosedLoop.fmu made by fmpy.container_fmu from the two FMUs.
+def write_container_fmu(path=LOOP_FMU, ctrl_fmu=CTRL_FMU, plant_fmu=PLANT_FMU, runtime_dir=RUNTIME_DIR):
+    """ClosedLoop.fmu, made by the FMU Manipulation Toolbox's container builder from the two FMUs
+    (``engine.build_container``: FMI 2.0, sequential, controller first, 1 ms internal step,
+    repacked so that the same FMUs give the same bytes), with the container runtime of
+    ``runtime_dir`` (scripts/build_container.sh: glibc 2.17 floor, win64, universal darwin64) in the
+    place of the prebuilt ones of the toolbox's wheel (whose linux64 one needs GLIBC_2.34).
 
-    The container steps both FMUs from the same communication point, then copies plant.x ->
-    controller.x and controller.u -> plant.u; it also copies them once at
-    fmi2ExitInitializationMode. That is Jacobi coupling at the fixed internal step of 1 ms, the
-    same as our master's ``scheme="jacobi"`` (the plant gets the command of the previous sample).
-    The container's value reference 0 is its time; the signals are numbered from 1 in the order
-    of the variable mappings (as fmpy's container binary reads them).
+    The sequential container steps the controller with the plant's x of the last point, then the
+    plant with the controller's fresh u: our master's Gauss-Seidel scheme (the default), call for
+    call. A platform is packed where both nested FMUs and the runtime build have it.
     """
-    import fmpy
-    from fmpy.container_fmu import Configuration
-    from fmpy.container_fmu.cli import create_container_fmu
-    from fmpy.container_fmu.config import Component, Connection
-    from attrs import evolve
-    from fmpy.model_description import CoSimulation, DefaultExperiment, ModelDescription, ModelVariable, Unknown
+    from .engine import build_container
 
-    path = Path(path)
-    files = {"controller": Path(ctrl_fmu), "plant": Path(plant_fmu)}
-    for f in files.values():
-        if not f.is_file():
-            raise UserError(f"FMU not found: {f} (build it with: bash scripts/build_fmus.sh)")
-    mds = {c: read_model_description(str(f)) for c, f in files.items()}
-    comps = {c: Component(name=c, filename=files[c], modelDescription=mds[c]) for c in files}
-    var = {c: {v.name: v for v in md.modelVariables} for c, md in mds.items()}
-
-    units = {}
-    for md in mds.values():
-        for u in md.unitDefinitions:
-            units.setdefault(u.name, u)
-    md = ModelDescription(
-        fmiVersion="2.0", modelName="ClosedLoop",
-        description="AdaptiveFeedforward controller and KnuckleCylinder plant in a closed loop "
-                    "(Jacobi coupling at 1 ms, fmpy container FMU)",
-        generationTool=f"knuckle_cosim {__version__} with fmpy {fmpy.__version__} container_fmu",
-        coSimulation=CoSimulation(modelIdentifier="container_fmu", fixedInternalStepSize=LOOP_STEP,
-                                  canHandleVariableCommunicationStepSize=True),
-        defaultExperiment=DefaultExperiment(
-            startTime=mds["controller"].defaultExperiment.startTime,
-            stopTime=mds["controller"].defaultExperiment.stopTime, stepSize=str(LOOP_OUTPUT_STEP)),
-    )
-    # the container's own guid, derived from the two it contains (same FMUs, same guid)
-    md.guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, mds["controller"].guid + mds["plant"].guid)) + "}"
-    md.modelVariables.append(ModelVariable(name="time", type="Real", causality="independent",
-                                           variability="continuous", description="Simulation time"))
-    mappings = {}
-    used = set()
-    for (c, n), causality in [(k, "output") for k in LOOP_OUTPUTS] + [(k, "parameter") for k in LOOP_PARAMETERS]:
-        src = var[c][n]
-        vtype, desc = src.type, src.description
-        if vtype == "Enumeration":
-            # the container maps no FMI 2 enumerations; an FMI 2 enumeration is set and read with
-            # fmi2SetInteger/fmi2GetInteger, so it is passed on as an Integer with its items listed
-            vtype = "Integer"
-            desc = f"{desc} ({', '.join(f'{i.value} {i.name}' for i in src.declaredType.items)})"
-        v = ModelVariable(name=f"{c}.{n}", type=vtype, causality=causality, variability=src.variability,
-                          initial=src.initial if causality == "output" else "exact", description=desc)
-        v.unit = src.unit
-        v.displayUnit = src.displayUnit
-        v.min, v.max = src.min, src.max
-        if causality == "parameter":
-            v.start = src.start
-        if v.unit:
-            used.add(v.unit)
-        md.modelVariables.append(v)
-        mappings[v] = [(comps[c], src)]
-        if causality == "output":  # the container has no inputs: its outputs depend on none
-            md.outputs.append(Unknown(variable=v, dependencies=[]))
-            md.initialUnknowns.append(Unknown(variable=v))
-    md.unitDefinitions = [units[u] for u in sorted(used)]
-    # fmpy 0.3.32 writes a connection's type as the FMI 2 name ("Real"), which its own container
-    # binary refuses ("unknown variant `Real`, expected one of `Float32`, `Float64`, ..."); the
-    # connectors are therefore given with the container's name of the type.
-    ctype = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
-
-    def conn(c, n):
-        return evolve(var[c][n], type=ctype[var[c][n].type])
-
-    connections = [Connection(startElement=comps[a], startConnectors=[conn(a, ac)],
-                              endElement=comps[b], endConnectors=[conn(b, bc)]) for (a, ac), (b, bc) in CONNECTIONS]
-    config = Configuration(parallelDoStep=False, modelDescription=md, components=list(comps.values()),
-                           connections=connections, variableMappings=mappings)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(prefix="container_") as tmp:
-        out = Path(tmp) / "ClosedLoop.fmu"
-        (Path(tmp) / "unzipped").mkdir()  # create_container_fmu empties it first
-        create_container_fmu(config, Path(tmp) / "unzipped", out)
-        # Repack what fmpy wrote, leaving out two things it adds that do not belong: the binaries
-        # for platforms that not every nested FMU supports (ours ship linux64 and, with the cross
-        # tools, win64 and darwin64), and "Container.zip", a stray partial copy
-        # of the archive itself (make_archive writes into the directory it packs). Fixed time
-        # stamps: the same FMUs give the same container.
-        platforms = None
-        for f in files.values():
-            with zipfile.ZipFile(f) as z:
-                mine = {n.split("/")[1] for n in z.namelist() if n.startswith("binaries/") and n.count("/") >= 2}
-            platforms = mine if platforms is None else platforms & mine
-        with zipfile.ZipFile(out) as src, zipfile.ZipFile(path.with_suffix(".fmu.tmp"), "w") as dst:
-            for info in sorted(src.infolist(), key=lambda i: i.filename):
-                n = info.filename
-                if n == "Container.zip" or info.is_dir():
-                    continue
-                if n.startswith("binaries/") and n.split("/")[1] not in platforms:
-                    continue
-                dst.writestr(zipfile.ZipInfo(n, date_time=(1980, 1, 1, 0, 0, 0)), src.read(n), zipfile.ZIP_DEFLATED)
-        path.with_suffix(".fmu.tmp").replace(path)
-    return path
+    lib = Path(runtime_dir) / "linux64" / "container.so"
+    if not lib.is_file():
+        raise UserError(f"container runtime not found: {lib} (build it with: bash scripts/build_container.sh)")
+    outputs = {c: tuple(n for cc, n in LOOP_OUTPUTS if cc == c) for c in COMPONENTS}
+    return build_container(path, ctrl_fmu, plant_fmu, identifier="ClosedLoop", outputs=outputs, step=LOOP_STEP,
+                           output_step=LOOP_OUTPUT_STEP, runtime_dir=runtime_dir)
 
 
 def add_arguments(ap):

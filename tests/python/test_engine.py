@@ -43,19 +43,15 @@ def same(a, b):
 
 @pytest.mark.parametrize("case", list(CASES))
 def test_full_record_equals_the_master(eng, fmus, case):
-    """Datalog mode: every 1 ms sample of the run. Row 0 (the outputs after initialization) is the
-    one difference: the container initializes the controller before the loop's x reaches it, so
-    its e(0) is x_ref - 0 (and u_fb = kp e); from the first step on the records are equal."""
+    """Datalog mode: every 1 ms sample of the run, row 0 (the outputs after initialization, the
+    plant initialized first) included."""
     ctrl, plant = CASES[case]
     ours = cosim.run_closed_loop(ctrl, plant, t_end=T, h=1e-3, ctrl_fmu=fmus["ctrl"], plant_fmu=fmus["plant"])
     res = eng.run(ctrl, plant, T, mode="datalog")
     assert len(res.t) == len(ours.t) == int(T / 1e-3) + 1
     for name in engine.RECORD["controller"]:
         a, b = res.ctrl[name], ours.ctrl[name]
-        assert np.array_equal(a[1:], b[1:]), f"{case} {name}: max diff {np.max(np.abs(a[1:] - b[1:]))}"
-        if name not in ("e", "u_fb"):
-            assert a[0] == b[0], name
-    assert res.ctrl["e"][0] == pytest.approx(0.52) and ours.ctrl["e"][0] == 0.0
+        assert np.array_equal(a, b), f"{case} {name}: max diff {np.max(np.abs(a - b))}"
     assert res.ctrl_info["law_name"] == ours.ctrl_info["law_name"]
     w = (0.8 * T, T)
     m_e, m_p = metrics.compute(res, window=w), metrics.compute(ours, window=w)
