@@ -102,7 +102,7 @@ def build_parser():
     r.add_argument("--list", action="store_true", help="list the variables of both FMUs (fmpy dump) and exit")
     r.set_defaults(func=cmd_run)
 
-    from . import linearize, me_loop, studies, sweep, system
+    from . import engine_bench, linearize, me_loop, studies, sweep, system
 
     # (command, module with add_arguments/run and a docstring, help line, returns an exit status)
     commands = [
@@ -112,6 +112,8 @@ def build_parser():
         ("system", system, "write the SSP of the loop and the container FMU", True),
         ("sweep", sweep, "a parameter grid of closed loops on Dask", True),
         ("studies", studies, "the adaptation-gain map and the robustness study on Dask", True),
+        ("engine-bench", engine_bench, "a study point: engine vs Python master vs C master; Dask 1 vs 2 workers",
+         True),
         ("linearize", linearize, "A, B, C, D of the plant, its modes and Bode plots", False),
         ("me-loop", me_loop, "the closed loop with the plant in Model Exchange (solve_ivp)", False),
     ]

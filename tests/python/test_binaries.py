@@ -1,5 +1,6 @@
-"""Audit of every binary packed in the four FMUs (target/fmu/*.fmu, target/fmu/fmi3/*.fmu), read
-from the bytes as an importer gets them (tests/platforms/binaries.py, no platform tools):
+"""Audit of every binary packed in the four FMUs (target/fmu/*.fmu, target/fmu/fmi3/*.fmu) and of
+the container runtime in ClosedLoop.fmu (the same policy, no exception), read from the bytes as an
+importer gets them (tests/platforms/binaries.py, no platform tools):
 
 * ELF (linux64, x86_64-linux, aarch64-linux): the glibc 2.17 policy of manylinux2014, as
   auditwheel applies it: NEEDED only libc, libm, libdl, libpthread, librt, ld-linux, libgcc_s;
@@ -18,9 +19,11 @@ installs the zig toolchain with pip), except with ZIG=0, which builds without it
 
 from __future__ import annotations
 
+import functools
 import importlib.util
 import os
 import sys
+import tempfile
 import zipfile
 from pathlib import Path
 
@@ -43,8 +46,20 @@ MACHO_FOLDERS = {"darwin64": [(B.CPU_X86_64, "10.12"), (B.CPU_ARM64, "11.0")],
                  "aarch64-darwin": [(B.CPU_ARM64, "11.0")]}
 
 
+@functools.lru_cache(maxsize=1)
+def loop_fmu() -> Path:
+    """ClosedLoop.fmu as the main job writes it (knuckle_cosim.system.write_container_fmu, with
+    the container runtime of scripts/build_container.sh), written afresh for this audit."""
+    from knuckle_cosim import system
+
+    if not (system.RUNTIME_DIR / "linux64" / "container.so").is_file():
+        pytest.skip("no container runtime: run bash scripts/build_fmus.sh (it runs scripts/build_container.sh)")
+    return system.write_container_fmu(Path(tempfile.mkdtemp(prefix="audit_")) / "ClosedLoop.fmu")
+
+
 def packed() -> list[tuple[str, str, bytes]]:
-    """(FMU name, folder, bytes) of every binary in the four FMUs."""
+    """(FMU name, folder, bytes) of every binary in the four FMUs, and of the container runtime
+    in ClosedLoop.fmu (its nested FMUs are the two FMI 2.0 FMUs, audited as such)."""
     out = []
     for sub, ed in (("", "2.0"), ("fmi3", "3.0")):
         for mid in MODELS:
@@ -56,6 +71,11 @@ def packed() -> list[tuple[str, str, bytes]]:
                     parts = n.split("/")
                     if parts[0] == "binaries" and len(parts) == 3:
                         out.append((f"{mid} {ed}", parts[1], z.read(n)))
+    with zipfile.ZipFile(loop_fmu()) as z:
+        for n in z.namelist():
+            parts = n.split("/")
+            if parts[0] == "binaries" and len(parts) == 3:
+                out.append(("ClosedLoop 2.0", parts[1], z.read(n)))
     return out
 
 
