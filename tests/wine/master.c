@@ -20,6 +20,10 @@
  *       of the doubles (exact). --save writes PREFIX.ctrl / PREFIX.plant (serialized FMU states
  *       at t = --save-at); --resume starts from such files at --t-start instead of from t = 0;
  *       --reserialize writes the restored states serialized again (they must be the same bytes).
+ *   master one --one-lib L --one-guid G --one-uri U --one-in VR --one-link VR --one-out VRS
+ *              --t-end T --h H --decim N --trace FILE
+ *       one FMU stepped alone (the loop's container FMU: -in and -link are not used), a trace
+ *       line of t and the requested outputs every N steps and at the end.
  */
 #include <inttypes.h>
 #include <math.h>
@@ -438,12 +442,42 @@ static int loop(void) {
     return 0;
 }
 
+/* ---- one FMU alone (the loop's container FMU, target/fmu/ClosedLoop.fmu) ------------------- */
+static int one(void) {
+    Side f;
+    double h = atof(opt("--h", NULL)), t_end = atof(opt("--t-end", NULL));
+    long decim = atol(opt("--decim", NULL)), n_steps = lround(t_end / h), k;
+    fmi2Real v[256];
+    size_t i;
+    FILE *trace;
+
+    open_side(&f, "one", "loop");
+    trace = fopen(opt("--trace", NULL), "w");
+    if (!trace) die("cannot write the trace");
+    for (k = 0; k <= n_steps; k++) {
+        double t = k * h;
+        if (k % decim == 0 || k == n_steps) {
+            bits(trace, t);
+            status_ok(f.a.GetReal(f.c, f.outs, f.n_outs, v), &f, "fmi2GetReal", t);
+            for (i = 0; i < f.n_outs; i++) bits(trace, v[i]);
+            fputc('\n', trace);
+        }
+        if (k < n_steps) status_ok(f.a.DoStep(f.c, t, h, fmi2True), &f, "fmi2DoStep", t);
+    }
+    if (fclose(trace) != 0) die("cannot write the trace");
+    status_ok(f.a.Terminate(f.c), &f, "fmi2Terminate", t_end);
+    f.a.FreeInstance(f.c);
+    printf("one: %ld steps to t = %.6g\n", n_steps, n_steps * h);
+    return 0;
+}
+
 int main(int argc, char **argv) {
     argc_g = argc;
     argv_g = argv;
     setvbuf(stdout, NULL, _IONBF, 0);
     if (argc >= 2 && strcmp(argv[1], "lifecycle") == 0) return lifecycle();
     if (argc >= 2 && strcmp(argv[1], "loop") == 0) return loop();
-    fprintf(stderr, "usage: master lifecycle|loop [options] (see the comment in master.c)\n");
+    if (argc >= 2 && strcmp(argv[1], "one") == 0) return one();
+    fprintf(stderr, "usage: master lifecycle|loop|one [options] (see the comment in master.c)\n");
     return 2;
 }

@@ -14,7 +14,10 @@ gcc (dlopen of the .so) and with mingw-w64 for Windows (LoadLibrary of the .dll,
      mit_differential; 200 s at 1 ms; Gauss-Seidel, controller first): the decimated trace of
      every Real output of both FMUs, linux64 vs win64, equal within 1e-12 relative;
   c. FMU states serialized at 100 s by one platform are deserialized by the other (and by
-     itself), serialized again to the same bytes, and both continue to the same results.
+     itself), serialized again to the same bytes, and both continue to the same results;
+  d. target/fmu/ClosedLoop.fmu (written afresh with knuckle_cosim.system, the venv's package):
+     its win64 container runtime, which loads the nested win64 DLLs, under Wine against its
+     linux64 one and against part b's loop (20 s; `master one`).
 
 Value references and GUIDs are read from the modelDescription.xml inside the FMUs. Only the
 Python standard library is used. Exit status 0 when every check holds.
@@ -313,6 +316,66 @@ class Loop:
         return read_trace(trace)
 
 
+T_LOOP = 20.0
+
+
+def closed_loop(native: Path, exe: Path, wine: str, env: dict, lin: list[list[float]],
+                b_names: list[str]) -> None:
+    """ClosedLoop.fmu, written afresh by knuckle_cosim.system.write_container_fmu (the venv's
+    package; skipped without it), stepped alone by `master one` on both platforms every 1 ms:
+    its win64 runtime loads the nested win64 DLLs under Wine, and the traces agree within RTOL,
+    with each other and with part b's loop of the two FMUs (the same Gauss-Seidel loop)."""
+    try:
+        from knuckle_cosim import system
+    except ImportError:
+        skip_or_fail("knuckle_cosim is not importable (run with the venv's python: bash scripts/venv.sh)")
+        return
+    d = WORK / "fmu" / "ClosedLoop"
+    shutil.rmtree(d, ignore_errors=True)
+    d.mkdir(parents=True)
+    path = system.write_container_fmu(d / "ClosedLoop.fmu", FMU_DIR / f"{CTRL}.fmu", FMU_DIR / f"{PLANT}.fmu")
+    with zipfile.ZipFile(path) as z:
+        names = z.namelist()
+        z.extractall(d)
+    if "binaries/win64/ClosedLoop.dll" not in names:
+        skip_or_fail("ClosedLoop.fmu has no binaries/win64 (scripts/build_container.sh: mingw-w64 missing)")
+        return
+    root = ET.fromstring((d / "modelDescription.xml").read_text())
+    vrs = {sv.get("name"): sv.get("valueReference") for sv in root.iter("ScalarVariable")}
+    outs = ["plant.x", "controller.u", "controller.e", "controller.z_ff_pos"]
+    traces = {}
+    for plat in ("linux64", "win64"):
+        win = plat == "win64"
+        path = winpath if win else str
+        lib = d / "binaries" / plat / ("ClosedLoop.dll" if win else "ClosedLoop.so")
+        uri = ("file:///" + winpath(d / "resources")) if win else (d / "resources").as_uri()
+        trace = WORK / "runs" / f"closedloop-{plat}.trace"
+        args = ["one", "--one-lib", path(lib), "--one-guid", root.get("guid"), "--one-uri", uri,
+                "--one-in", "0", "--one-link", "0", "--one-out", ",".join(vrs[n] for n in outs),
+                "--t-end", repr(T_LOOP), "--h", repr(H), "--decim", str(DECIM), "--trace", path(trace)]
+        cmd = [wine, str(exe)] + args if win else [str(native)] + args
+        # The runtime loads the nested DLLs with LOAD_WITH_ALTERED_SEARCH_PATH, which searches
+        # the DLL's own folder, the system folders and PATH but not the folder of master.exe,
+        # where the test-only bcryptprimitives.dll stand-in is: WINEPATH puts it on the PATH.
+        # (Windows 10 and later have bcryptprimitives.dll in System32.)
+        win_env = dict(env, WINEPATH=winpath(WORK / "win"))
+        run(cmd, env=win_env if win else None, what=f"master one ClosedLoop ({plat})")
+        traces[plat] = read_trace(trace)
+    names = ["t"] + outs
+    n = round(T_LOOP / H) // DECIM + 1
+    check(len(traces["linux64"]) == len(traces["win64"]) == n, f"both ClosedLoop traces have {n} rows")
+    worst, where, differ, total = compare(traces["linux64"], traces["win64"], names)
+    check(worst <= RTOL, f"ClosedLoop.dll under Wine vs ClosedLoop.so: max relative difference {worst:.3g}"
+          + (f", at {where}" if where else "") + f"; {differing(differ, total)}")
+    # the same loop as part b (two FMUs, our C master): plant.x and controller.u every 0.1 s
+    cols = {"plant.x": f"{PLANT}.x", "controller.u": f"{CTRL}.u"}
+    rows_b = [[r[0]] + [r[b_names.index(cols[c])] for c in cols] for r in lin[:n]]
+    rows_w = [[r[0]] + [r[names.index(c)] for c in cols] for r in traces["win64"]]
+    worst, where, differ, total = compare(rows_b, rows_w, ["t"] + list(cols))
+    check(worst <= RTOL, f"ClosedLoop.dll under Wine vs part b's loop of the two FMUs: max relative "
+          f"difference {worst:.3g}" + (f", at {where}" if where else ""))
+
+
 def main() -> int:
     t_start = time.time()
     for mid in (CTRL, PLANT):
@@ -411,6 +474,10 @@ def main() -> int:
     w1, _, _, _ = compare(runs["win64-from-linux"][:1], lin[k:k + 1], loop.names)
     check(w1 <= RTOL, f"outputs right after the restore on win64 match the linux64 run at "
           f"{T_SAVE:g} s (max relative difference {w1:.3g})")
+
+    print("d. the loop FMU target/fmu/ClosedLoop.fmu (the toolbox's container runtime, "
+          f"{T_LOOP:g} s): win64 vs linux64", flush=True)
+    closed_loop(native, exe, wine, env, lin, loop.names)
 
     native_s = loop.seconds["linux"]
     wine_s = loop.seconds["win"]
