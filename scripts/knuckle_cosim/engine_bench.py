@@ -144,7 +144,7 @@ def add_arguments(ap):
     ap.add_argument("--t-end", type=float, default=1000.0, help="simulated seconds per point (default 1000)")
     ap.add_argument("--repeat", type=int, default=3, help="runs of each way, the best counts (default 3)")
     ap.add_argument("--grid-points", type=int, default=8, help="points of the Dask grid (default 8)")
-    ap.add_argument("--grid-t-end", type=float, default=200.0, help="simulated seconds per grid point (default 200)")
+    ap.add_argument("--grid-t-end", type=float, default=1000.0, help="simulated seconds per grid point (default 1000)")
     ap.add_argument("--no-dask", action="store_true", help="per point only")
 
 
