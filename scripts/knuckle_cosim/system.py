@@ -15,17 +15,15 @@
   master sets every input connector each step from its connection, 0 when it has none, which
   would run the plant at zero supply pressure instead of its start value of 200 bar.
 
-* ``target/fmu/ClosedLoop.fmu``: the loop as one FMI 2.0 co-simulation FMU, made by fmpy's
-  container tool (``fmpy.container_fmu``: its ``create_container_fmu`` packs both FMUs under
-  ``resources/``, writes ``container.json`` and the modelDescription.xml, and ships fmpy's
-  prebuilt container binary). See ``write_container_fmu``.
+* ``target/fmu/ClosedLoop.fmu``: the loop as one FMI 2.0 co-simulation FMU, made by the FMU
+  Manipulation Toolbox's container builder (``engine.build_container``: sequential, controller
+  first, our Gauss-Seidel scheme), with the container runtime that scripts/build_container.sh
+  builds from the toolbox's sources (glibc 2.17, win64, darwin64). See ``write_container_fmu``.
 
 """
 
 from __future__ import annotations
 
-import tempfile
-import uuid
 import zipfile
 from pathlib import Path
 
