@@ -25,7 +25,12 @@ version=$(sed -n 's/^fmu-manipulation-toolbox==//p' scripts/requirements.txt)
 src="$out/src/fmu_manipulation_toolbox-$version"
 if [ ! -f "$src/container/container.c" ]; then
   mkdir -p "$out/src"
-  python3 -m pip download --quiet --disable-pip-version-check --no-deps --no-binary :all: \
+  # pip of a venv of ours (the system python3 may have none)
+  py=python3
+  for p in "$PWD/.venv/bin/python" "$CROSS_VENV/bin/python"; do
+    if [ -x "$p" ]; then py=$p; break; fi
+  done
+  "$py" -m pip download --quiet --disable-pip-version-check --no-deps --no-binary :all: \
     -d "$out/src" "fmu-manipulation-toolbox==$version" >&2
   tar -xzf "$out/src/fmu_manipulation_toolbox-$version.tar.gz" -C "$out/src"
 fi
