@@ -10,19 +10,24 @@ holds both FMUs and couples them itself, at a fixed internal step of 1 ms:
 * **Parameters** are exposed by the builder's ``auto_parameter`` rule as ``controller.NAME`` and
   ``plant.NAME`` (the controller's Enumeration ``law`` as an Integer, which is how FMI 2.0 sets an
   enumeration); the inputs the loop leaves free (the plant's ``p_s``, ``F_ext``, ``M_ext``, the
-  controller's ``x_ref_ext``, ``v_ref_ext``) are container inputs of the same names. A point's values are parsed against the component's own model
-  description (units, enumeration items, as on the ``run`` command line), turned into SI and set
-  on the container before its initialization.
-* **The 1 ms record.** fmpy steps the container at a coarse communication step (``chunk``, 10 s
-  by default), so Python makes a few hundred calls per 1000 s instead of six per millisecond. The
-  container's datalog writes the recorded outputs after every internal step, every digit of each
-  double (``%.17g``), to a CSV file of the point; it is read back with numpy after the run. So
-  every sample of the 1 ms record is there, bit for bit, and ``metrics.compute`` and the sweep's
-  verdict see the same arrays as from our master. The datalog configuration
-  (``resources/datalog.txt``) is the builder's, cut down to the recorded outputs.
+  controller's ``x_ref_ext``, ``v_ref_ext``) are container inputs of the same names. A point's
+  values are parsed against the component's own model description (units, enumeration items, as
+  on the ``run`` command line), turned into SI and set on the container before its
+  initialization. The plant is initialized first (``_plant_initialized_first``).
+* **Two modes** (``Engine.run``):
+  * ``window`` (a study point): up to the last max(20 %, 2.2 path periods) of the run fmpy
+    steps the container 0.1 s at a time and reads the states z+/z- (also at the instants T - jP
+    the convergence time samples); over that span it steps and reads every 1 ms through the raw
+    fmi2DoStep/fmi2GetReal. The metrics of the window, the verdict and t_conv come from exactly
+    the samples our master gives; the 2 % band times of z, where the states leave the band before
+    the span, from the 0.1 s samples (at most 0.1 s later than the master's).
+  * ``datalog``: fmpy steps the container 10 s at a time; the container's datalog writes the
+    recorded outputs after every internal step with every digit (``%.17g``) to a CSV file of the
+    point, read back with numpy: the whole 1 ms record, bit for bit (the datalog configuration
+    ``resources/datalog.txt`` is the builder's, cut down to the recorded outputs).
 
-``run_point`` is what a sweep worker calls; the container is built once per worker and pair of
-FMUs (by content) and extracted once; each point gets its own instance and datalog file.
+``engine_for`` is what a sweep worker calls: the container is built once per pair of FMUs (by
+content) and machine, extracted once per process; each point gets its own instance.
 """
 
 from __future__ import annotations
