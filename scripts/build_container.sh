@@ -48,47 +48,71 @@ flags=(-std=gnu2x -O3 -fno-math-errno -fno-trapping-math -shared -I"$gen" -I"$PW
 zig_ok() { [ -x "$CROSS_VENV/bin/python" ] && "$CROSS_VENV/bin/python" -m ziglang version >/dev/null 2>&1; }
 zigcc=("$CROSS_VENV/bin/python" -m ziglang cc)
 
-mkdir -p "$out/linux64"
-if [ "$ZIG" != 0 ] && zig_ok; then
-  "${zigcc[@]}" -target x86_64-linux-gnu.2.17 "${flags[@]}" -fPIC -fvisibility=hidden -s "${sources[@]}" \
-    -lpthread -ldl -lm -o "$out/linux64/container.so"
-  echo "build_container: linux64 against glibc 2.17 (zig)" >&2
-else
-  [ "$ZIG" != 1 ] || { echo "build_container: ZIG=1 but the zig toolchain is missing" >&2; exit 1; }
-  cc "${flags[@]}" -fPIC -fvisibility=hidden -s "${sources[@]}" -lpthread -ldl -lm -o "$out/linux64/container.so"
-  echo "build_container: linux64 against this machine's glibc (no zig toolchain or ZIG=0)" >&2
+# Built again only when this script, the signing scripts, the version or the settings change.
+stamp_want=$(cat "$0" scripts/cross/macho_sign.py scripts/cross/macho_fat.py | sha256sum | cut -c1-16)
+stamp_want="$stamp_want $version ZIG=$ZIG WIN64=$WIN64 MACOS=$MACOS"
+if [ "$(cat "$out/.stamp" 2>/dev/null)" = "$stamp_want" ] && [ -f "$out/linux64/container.so" ]; then
+  echo "build_container: target/container up to date ($(ls -d "$out"/{linux64,win64,darwin64} 2>/dev/null | xargs -n1 basename | xargs))" >&2
+  exit 0
 fi
+rm -f "$out/.stamp"
 
-rm -rf "$out/win64"
-if [ "$WIN64" != 0 ] && command -v "$MINGW" >/dev/null; then
-  mkdir -p "$out/win64"
-  # config.h defines __attribute__(x) away on _WIN32 (for MSVC): windows.h first, before it
-  "$MINGW" "${flags[@]}" -s -static-libgcc -include windows.h "${sources[@]}" -limagehlp \
-    -o "$out/win64/container.dll"
-  echo "build_container: win64 (mingw-w64)" >&2
-elif [ "$WIN64" = 1 ]; then
-  echo "build_container: WIN64=1 but $MINGW is missing (bash scripts/install_cross.sh)" >&2
-  exit 1
-else
-  echo "build_container: win64 SKIPPED ($MINGW missing or WIN64=0)" >&2
-fi
+build_linux() {
+  mkdir -p "$out/linux64"
+  if [ "$ZIG" != 0 ] && zig_ok; then
+    "${zigcc[@]}" -target x86_64-linux-gnu.2.17 "${flags[@]}" -fPIC -fvisibility=hidden -s "${sources[@]}" \
+      -lpthread -ldl -lm -o "$out/linux64/container.so"
+    echo "build_container: linux64 against glibc 2.17 (zig)" >&2
+  else
+    [ "$ZIG" != 1 ] || { echo "build_container: ZIG=1 but the zig toolchain is missing" >&2; return 1; }
+    cc "${flags[@]}" -fPIC -fvisibility=hidden -s "${sources[@]}" -lpthread -ldl -lm -o "$out/linux64/container.so"
+    echo "build_container: linux64 against this machine's glibc (no zig toolchain or ZIG=0)" >&2
+  fi
+}
 
-rm -rf "$out/darwin64" "$out/mac"
-if [ "$MACOS" != 0 ] && zig_ok && command -v "$LLVM_STRIP" >/dev/null; then
-  mkdir -p "$out/mac" "$out/darwin64"
-  for t in x86_64-macos.10.12 aarch64-macos.11.0; do
-    f="$out/mac/container-${t%%-*}.dylib"
-    "${zigcc[@]}" -target "$t" "${flags[@]}" -fPIC -fvisibility=hidden "${sources[@]}" \
-      -Wl,-install_name,@rpath/container.dylib -o "$f"
-    "$LLVM_STRIP" -x "$f"
-    "$CROSS_VENV/bin/python" scripts/cross/macho_sign.py "$f"
-  done
-  python3 scripts/cross/macho_fat.py "$out/darwin64/container.dylib" \
-    "$out/mac/container-x86_64.dylib" "$out/mac/container-aarch64.dylib"
-  echo "build_container: darwin64 (universal x86_64 + arm64, zig)" >&2
-elif [ "$MACOS" = 1 ]; then
-  echo "build_container: MACOS=1 but zig or $LLVM_STRIP is missing (bash scripts/install_cross.sh)" >&2
-  exit 1
-else
-  echo "build_container: darwin64 SKIPPED (zig or $LLVM_STRIP missing, or MACOS=0)" >&2
-fi
+build_win() {
+  rm -rf "$out/win64"
+  if [ "$WIN64" != 0 ] && command -v "$MINGW" >/dev/null; then
+    mkdir -p "$out/win64"
+    # config.h defines __attribute__(x) away on _WIN32 (for MSVC): windows.h first, before it
+    "$MINGW" "${flags[@]}" -s -static-libgcc -include windows.h "${sources[@]}" -limagehlp \
+      -o "$out/win64/container.dll"
+    echo "build_container: win64 (mingw-w64)" >&2
+  elif [ "$WIN64" = 1 ]; then
+    echo "build_container: WIN64=1 but $MINGW is missing (bash scripts/install_cross.sh)" >&2
+    return 1
+  else
+    echo "build_container: win64 SKIPPED ($MINGW missing or WIN64=0)" >&2
+  fi
+}
+
+build_mac() {
+  rm -rf "$out/darwin64" "$out/mac"
+  if [ "$MACOS" != 0 ] && zig_ok && command -v "$LLVM_STRIP" >/dev/null; then
+    mkdir -p "$out/mac" "$out/darwin64"
+    for t in x86_64-macos.10.12 aarch64-macos.11.0; do
+      f="$out/mac/container-${t%%-*}.dylib"
+      "${zigcc[@]}" -target "$t" "${flags[@]}" -fPIC -fvisibility=hidden "${sources[@]}" \
+        -Wl,-install_name,@rpath/container.dylib -o "$f"
+      "$LLVM_STRIP" -x "$f"
+      "$CROSS_VENV/bin/python" scripts/cross/macho_sign.py "$f"
+    done
+    python3 scripts/cross/macho_fat.py "$out/darwin64/container.dylib" \
+      "$out/mac/container-x86_64.dylib" "$out/mac/container-aarch64.dylib"
+    echo "build_container: darwin64 (universal x86_64 + arm64, zig)" >&2
+  elif [ "$MACOS" = 1 ]; then
+    echo "build_container: MACOS=1 but zig or $LLVM_STRIP is missing (bash scripts/install_cross.sh)" >&2
+    return 1
+  else
+    echo "build_container: darwin64 SKIPPED (zig or $LLVM_STRIP missing, or MACOS=0)" >&2
+  fi
+}
+
+# the three platforms at once (each compiler runs its files one after the other)
+build_linux & p_linux=$!
+build_win & p_win=$!
+build_mac & p_mac=$!
+wait "$p_linux"
+wait "$p_win"
+wait "$p_mac"
+echo "$stamp_want" > "$out/.stamp"
