@@ -6,6 +6,8 @@ glibc 2.31), the oldest glibc of the systems named in issue 21 that debootstrap 
     the machine's configured Debian archive (/etc/apt/sources.list*, or DEBIAN_MIRROR): amd64
     and arm64, cached in target/oldglibc/ (made once, 1-3 min each; `--foreign` unpacks the
     packages and runs none of their scripts, which is all that loading a library needs).
+  * ClosedLoop.fmu: its container runtime (scripts/build_container.sh, glibc 2.17 floor) in the
+    amd64 root, by tests/wine/master.c's mode one, bitwise against the host (``closed_loop``).
   * The masters: tests/wine/master.c (FMI 2.0) and tests/platforms/master3.c (FMI 3.0),
     compiled by zig cc (.venv-cross, scripts/requirements-cross.txt) for glibc 2.17, x86_64 and
     aarch64; they and the unpacked FMUs are copied into the roots.
@@ -19,8 +21,8 @@ glibc 2.31), the oldest glibc of the systems named in issue 21 that debootstrap 
                                         # debootstrap, zig, qemu-aarch64-static, the mirror);
                                         # OLDGLIBC=1 makes a skip a failure (CI)
 
-Standard library only; the model descriptions, masters and trace handling are tests/platforms/
-run.py's.
+Standard library only (ClosedLoop.fmu is written with the venv's knuckle_cosim); the model
+descriptions, masters and trace handling are tests/platforms/run.py's.
 """
 
 from __future__ import annotations
@@ -143,6 +145,47 @@ class Chroot(prun.Platform):
         return exe
 
 
+def closed_loop(root: Path, cc: list[str]) -> None:
+    """target/fmu/ClosedLoop.fmu (written afresh by knuckle_cosim.system, the venv's package),
+    whose container runtime is built for glibc 2.17, stepped alone by tests/wine/master.c (mode
+    one) in the Debian 11 root and on the host: 20 s, a trace line every 0.1 s, bitwise equal."""
+    import xml.etree.ElementTree as ET
+    import zipfile
+
+    try:
+        from knuckle_cosim import system
+    except ImportError:
+        print("oldglibc: *** ClosedLoop.fmu skipped: knuckle_cosim is not importable (the venv's python)")
+        check(not REQUIRED, "ClosedLoop.fmu in the Debian 11 root")
+        return
+    d = prun.WORK / "ClosedLoop"
+    d.mkdir(parents=True, exist_ok=True)
+    fmu = system.write_container_fmu(d / "ClosedLoop.fmu", REPO / "target/fmu/AdaptiveFeedforward.fmu",
+                                     REPO / "target/fmu/KnuckleCylinder.fmu")
+    with zipfile.ZipFile(fmu) as z:
+        z.extractall(d)
+    md = ET.fromstring((d / "modelDescription.xml").read_text())
+    vrs = {sv.get("name"): sv.get("valueReference") for sv in md.iter("ScalarVariable")}
+    outs = ",".join(vrs[n] for n in ("plant.x", "controller.u", "controller.e", "controller.z_ff_pos"))
+    chroot = Chroot("x86_64-linux", root, cc, None)
+    exe = chroot.build(prun.WINE_DIR / "master.c", "2")
+    host_exe = prun.WORK / "host-master2-one"
+    prun.run([prun.tool("gcc", "cc"), "-O2", "-std=c99", "-o", str(host_exe), str(prun.WINE_DIR / "master.c"),
+              "-ldl", "-lm"], what="cc master.c (host)")
+    traces = {}
+    for tag, cmd, env in (("chroot", [*chroot.prefix, str(exe)], chroot.env), ("host", [str(host_exe)], None)):
+        trace = d / f"{tag}.trace"
+        prun.run([*cmd, "one", "--one-lib", str(d / "binaries/linux64/ClosedLoop.so"), "--one-guid", md.get("guid"),
+                  "--one-uri", (d / "resources").as_uri(), "--one-in", "0", "--one-link", "0", "--one-out", outs,
+                  "--t-end", "20", "--h", "0.001", "--decim", "100", "--trace", str(trace)],
+                 env=env, what=f"master one ClosedLoop ({tag})")
+        traces[tag] = trace.read_bytes()
+    rows = traces["host"].count(b"\n")
+    check(rows == 201 and traces["chroot"] == traces["host"],
+          f"ClosedLoop.fmu (container runtime, glibc 2.17 floor) in the Debian 11 root (glibc {GLIBC}) vs "
+          f"the host: 20 s traces bitwise equal ({rows} rows)")
+
+
 def main() -> int:
     t_start = time.time()
     if os.geteuid() != 0:
@@ -201,6 +244,7 @@ def main() -> int:
                   f"{edition} closed loop {prun.T_END:g} s, {p.name} vs the host run: traces "
                   f"bitwise equal ({len(rows)} rows x {len(e.names)} values; final x = "
                   f"{rows[-1][x]!r} m, host {host[-1][x]!r} m; {e.seconds[p.tag]:.1f} s)")
+    closed_loop(roots["x86_64-linux"], cc)
     return prun.summary("oldglibc", t_start)
 
 
