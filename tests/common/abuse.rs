@@ -282,14 +282,7 @@ impl MeProbe {
         a.fmu_type = MODEL_EXCHANGE;
         let i = Inst::try_new(fmu, &a).expect("ME instantiation");
         i.init(params);
-        let mut e = super::EventInfo {
-            new_discrete_states_needed: 0,
-            terminate_simulation: 0,
-            nominals_of_continuous_states_changed: 0,
-            values_of_continuous_states_changed: 0,
-            next_event_time_defined: 0,
-            next_event_time: 0.0,
-        };
+        let mut e = super::EventInfo::default();
         i.ok(
             unsafe { (fmu.api.new_discrete_states)(i.c, &mut e) },
             "fmi2NewDiscreteStates",

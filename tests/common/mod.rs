@@ -157,7 +157,7 @@ pub struct Api {
 
 /// `fmi2EventInfo`.
 #[repr(C)]
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct EventInfo {
     pub new_discrete_states_needed: c_int,
     pub terminate_simulation: c_int,

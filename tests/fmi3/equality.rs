@@ -79,14 +79,7 @@ fn me2(name: &str) -> Inst {
     args.fmu_type = MODEL_EXCHANGE;
     let i = Inst::try_new(common::plant(), &args).expect("fmi2 ME");
     i.init(&[]);
-    let mut e = EventInfo {
-        new_discrete_states_needed: 0,
-        terminate_simulation: 0,
-        nominals_of_continuous_states_changed: 0,
-        values_of_continuous_states_changed: 0,
-        next_event_time_defined: 0,
-        next_event_time: 0.0,
-    };
+    let mut e = EventInfo::default();
     i.ok(
         unsafe { (i.fmu.api.new_discrete_states)(i.c, &mut e) },
         "fmi2NewDiscreteStates",

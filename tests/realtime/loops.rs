@@ -78,28 +78,7 @@ impl Cs {
                 Cs::Three(api, i)
             } else {
                 let api = &fmu.api;
-                let c = (api.instantiate)(
-                    name.as_ptr(),
-                    common::CO_SIMULATION,
-                    guid.as_ptr(),
-                    res.as_ptr(),
-                    callbacks(),
-                    0,
-                    1,
-                );
-                assert!(!c.is_null(), "fmi2Instantiate");
-                ok(
-                    (api.set_debug_logging)(c, 1, 0, null()),
-                    "fmi2SetDebugLogging",
-                );
-                ok(
-                    (api.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0),
-                    "fmi2SetupExperiment",
-                );
-                ok(
-                    (api.enter_initialization_mode)(c),
-                    "fmi2EnterInitializationMode",
-                );
+                let c = instantiate2(api, common::CO_SIMULATION, name, guid, res);
                 for (vr, v) in vrs {
                     ok((api.set_real)(c, &vr, 1, &v), "fmi2SetReal");
                 }
@@ -160,6 +139,43 @@ impl Cs {
 
 /// The FMI 2.0 callbacks of every instance: the test's logger, no memory functions (the layer
 /// allocates with Rust's allocator), leaked.
+/// fmi2Instantiate of `kind` (logging on, every category), fmi2SetupExperiment at t = 0 and
+/// fmi2EnterInitializationMode: the instance in Initialization Mode.
+///
+/// # Safety
+/// `api` is the FMI 2.0 API of a loaded FMU whose GUID is `guid`.
+unsafe fn instantiate2(
+    api: &common::Api,
+    kind: std::ffi::c_int,
+    name: &CStr,
+    guid: &CStr,
+    res: &CStr,
+) -> common::Component {
+    let c = (api.instantiate)(
+        name.as_ptr(),
+        kind,
+        guid.as_ptr(),
+        res.as_ptr(),
+        callbacks(),
+        0,
+        1,
+    );
+    assert!(!c.is_null(), "fmi2Instantiate (type {kind})");
+    ok(
+        (api.set_debug_logging)(c, 1, 0, null()),
+        "fmi2SetDebugLogging",
+    );
+    ok(
+        (api.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0),
+        "fmi2SetupExperiment",
+    );
+    ok(
+        (api.enter_initialization_mode)(c),
+        "fmi2EnterInitializationMode",
+    );
+    c
+}
+
 fn callbacks() -> *const CallbackFunctions {
     Box::leak(Box::new(CallbackFunctions {
         logger: logger2 as *const c_void,
@@ -328,40 +344,12 @@ pub fn model_exchange(fmi3: bool) -> (usize, f64) {
             }
         } else {
             let api = &pf.api;
-            let cp = (api.instantiate)(
-                name.as_ptr(),
-                common::MODEL_EXCHANGE,
-                guid.as_ptr(),
-                res.as_ptr(),
-                callbacks(),
-                0,
-                1,
-            );
-            assert!(!cp.is_null(), "fmi2Instantiate (Model Exchange)");
-            ok(
-                (api.set_debug_logging)(cp, 1, 0, null()),
-                "fmi2SetDebugLogging",
-            );
-            ok(
-                (api.setup_experiment)(cp, 0, 0.0, 0.0, 0, 0.0),
-                "fmi2SetupExperiment",
-            );
-            ok(
-                (api.enter_initialization_mode)(cp),
-                "fmi2EnterInitializationMode",
-            );
+            let cp = instantiate2(api, common::MODEL_EXCHANGE, name, guid, res);
             ok(
                 (api.exit_initialization_mode)(cp),
                 "fmi2ExitInitializationMode",
             );
-            let mut info = EventInfo {
-                new_discrete_states_needed: 0,
-                terminate_simulation: 0,
-                nominals_of_continuous_states_changed: 0,
-                values_of_continuous_states_changed: 0,
-                next_event_time_defined: 0,
-                next_event_time: 0.0,
-            };
+            let mut info = EventInfo::default();
             ok(
                 (api.new_discrete_states)(cp, &mut info),
                 "fmi2NewDiscreteStates",
