@@ -25,6 +25,37 @@ from . import CTRL_FMU, PLANT_FMU
 STATES = ["x", "omega", "p_A1", "p_B1", "p_A", "p_B", "u_cbv_a", "u_cbv_b", "u_s"]
 
 
+def plant_ode(p, vr):
+    """The plant instance ``p`` (fmpy ``FMU2Model`` in Continuous-Time Mode) as an ODE for
+    ``scipy.integrate.solve_ivp``: its continuous states now, ``y`` (in the order of
+    ``STATES``), their nominals ``nom``, and ``set_point(t, y)`` (fmi2SetTime,
+    fmi2SetContinuousStates), ``rhs(t, y)`` (fmi2GetDerivatives) and ``jac(t, y)`` (the exact
+    Jacobian, a column per fmi2GetDirectionalDerivative). ``vr`` maps names to value references."""
+    nx = len(STATES)
+    dbl = ctypes.POINTER(ctypes.c_double)
+    y, dy, nom, buf = (np.zeros(nx) for _ in range(4))
+    p.getContinuousStates(y.ctypes.data_as(dbl), nx)
+    p.getNominalsOfContinuousStates(nom.ctypes.data_as(dbl), nx)
+    ders = [vr[f"der({s})"] for s in STATES]
+    states = [vr[s] for s in STATES]
+
+    def set_point(tt, yy):
+        p.setTime(tt)
+        buf[:] = yy
+        p.setContinuousStates(buf.ctypes.data_as(dbl), nx)
+
+    def rhs(tt, yy):
+        set_point(tt, yy)
+        p.getDerivatives(dy.ctypes.data_as(dbl), nx)
+        return dy.copy()
+
+    def jac(tt, yy):
+        set_point(tt, yy)
+        return np.array([p.getDirectionalDerivative(ders, [s], [1.0]) for s in states]).T
+
+    return y, nom, set_point, rhs, jac
+
+
 @dataclass
 class LoopResult:
     t: np.ndarray
@@ -106,31 +137,8 @@ def run_me(t_end: float, h: float, rtol: float = 1e-6, law: str = "fixed") -> Lo
     p.exitInitializationMode()
     p.newDiscreteStates()
     p.enterContinuousTimeMode()
-    nx = len(STATES)
-    dbl = ctypes.POINTER(ctypes.c_double)
-    y = np.zeros(nx)
-    dy = np.zeros(nx)
-    nom = np.zeros(nx)
-    p.getContinuousStates(y.ctypes.data_as(dbl), nx)
-    p.getNominalsOfContinuousStates(nom.ctypes.data_as(dbl), nx)
-    ders = [vr[f"der({s})"] for s in STATES]
-    states = [vr[s] for s in STATES]
-    buf = np.zeros(nx)
+    y, nom, set_point, rhs, jac = plant_ode(p, vr)
     stats = {"nfev": 0, "njev": 0, "nlu": 0, "intervals": 0}
-
-    def set_point(tt, yy):
-        p.setTime(tt)
-        buf[:] = yy
-        p.setContinuousStates(buf.ctypes.data_as(dbl), nx)
-
-    def rhs(tt, yy):
-        set_point(tt, yy)
-        p.getDerivatives(dy.ctypes.data_as(dbl), nx)
-        return dy.copy()
-
-    def jac(tt, yy):
-        set_point(tt, yy)
-        return np.array([p.getDirectionalDerivative(ders, [s], [1.0]) for s in states]).T
 
     n = int(round(t_end / h))
     t, xs, es = np.zeros(n), np.zeros(n), np.zeros(n)

@@ -15,8 +15,6 @@ most 166 Pa below p_min with CVode and 192 Pa with BDF, at relative tolerance 1e
 test_model_exchange.py.
 """
 
-import ctypes
-
 import numpy as np
 import pytest
 
@@ -25,7 +23,7 @@ pytest.importorskip("scipy")
 from fmpy import extract, read_model_description, simulate_fmu  # noqa: E402
 from fmpy.fmi2 import FMU2Model  # noqa: E402
 
-STATES = ["x", "omega", "p_A1", "p_B1", "p_A", "p_B", "u_cbv_a", "u_cbv_b", "u_s"]
+from knuckle_cosim.me_loop import STATES, plant_ode  # noqa: E402
 PRESSURES = ["p_A1", "p_B1", "p_A", "p_B"]
 P_TOL = 1e3  # Pa
 RTOL = 1e-6
@@ -117,27 +115,7 @@ def run_bdf(plant_fmu, case):
     p.exitInitializationMode()
     p.newDiscreteStates()
     p.enterContinuousTimeMode()
-    nx = len(STATES)
-    dbl = ctypes.POINTER(ctypes.c_double)
-    y, dy, nom, buf = (np.zeros(nx) for _ in range(4))
-    p.getContinuousStates(y.ctypes.data_as(dbl), nx)
-    p.getNominalsOfContinuousStates(nom.ctypes.data_as(dbl), nx)
-    ders = [vr[f"der({s})"] for s in STATES]
-    states = [vr[s] for s in STATES]
-
-    def set_point(tt, yy):
-        p.setTime(tt)
-        buf[:] = yy
-        p.setContinuousStates(buf.ctypes.data_as(dbl), nx)
-
-    def rhs(tt, yy):
-        set_point(tt, yy)
-        p.getDerivatives(dy.ctypes.data_as(dbl), nx)
-        return dy.copy()
-
-    def jac(tt, yy):
-        set_point(tt, yy)
-        return np.array([p.getDirectionalDerivative(ders, [s], [1.0]) for s in states]).T
+    y, nom, set_point, rhs, jac = plant_ode(p, vr)
 
     out = [y.copy()]
     for k in range(int(round(t_end / H))):
