@@ -48,9 +48,18 @@ flags=(-std=gnu2x -O3 -fno-math-errno -fno-trapping-math -shared -I"$gen" -I"$PW
 zig_ok() { [ -x "$CROSS_VENV/bin/python" ] && "$CROSS_VENV/bin/python" -m ziglang version >/dev/null 2>&1; }
 zigcc=("$CROSS_VENV/bin/python" -m ziglang cc)
 
-# Built again only when this script, the signing scripts, the version or the settings change.
+# Built again only when this script, the signing scripts, the version or what the settings
+# resolve to change: WIN64=auto with mingw-w64 present builds what WIN64=1 builds, so a CI build
+# (WIN64=1 MACOS=1) serves the main job's (auto) as it is. A setting of 1 whose tools are
+# missing resolves to "missing", which no written stamp holds: the build then says why.
+resolve() { # setting, tools-present (0/1)
+  if [ "$1" = 0 ]; then echo 0; elif [ "$2" = 1 ]; then echo 1; elif [ "$1" = 1 ]; then echo missing; else echo 0; fi
+}
+have_win=0; command -v "$MINGW" >/dev/null && have_win=1
+have_mac=0; zig_ok && command -v "$LLVM_STRIP" >/dev/null && have_mac=1
+have_zig=0; zig_ok && have_zig=1
 stamp_want=$(cat "$0" scripts/cross/macho_sign.py scripts/cross/macho_fat.py | sha256sum | cut -c1-16)
-stamp_want="$stamp_want $version ZIG=$ZIG WIN64=$WIN64 MACOS=$MACOS"
+stamp_want="$stamp_want $version zig=$(resolve "$ZIG" $have_zig) win64=$(resolve "$WIN64" $have_win) darwin64=$(resolve "$MACOS" $have_mac)"
 if [ "$(cat "$out/.stamp" 2>/dev/null)" = "$stamp_want" ] && [ -f "$out/linux64/container.so" ]; then
   echo "build_container: target/container up to date ($(ls -d "$out"/{linux64,win64,darwin64} 2>/dev/null | xargs -n1 basename | xargs))" >&2
   exit 0
